@@ -1,0 +1,15 @@
+# The cell stack on Debian 12, built and tested the way CI does it (same install script, same
+# build and test commands). From the repository root:
+#   docker build -f docker/Dockerfile -t cell-stack .
+#   docker run --rm cell-stack                 # ./cell test
+#   docker run --rm -it cell-stack ./cell run  # the simulated cell, headless
+FROM debian:bookworm
+
+ENV DEBIAN_FRONTEND=noninteractive LANG=C.UTF-8
+WORKDIR /cell
+# The install script first, so that the package layer is cached across source changes.
+COPY scripts/install_deps.sh scripts/install_deps.sh
+RUN bash scripts/install_deps.sh && rm -rf /var/lib/apt/lists/*
+COPY . .
+RUN ./cell build
+CMD ["./cell", "test"]
