@@ -5,22 +5,27 @@ set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 
 find_package(catkin REQUIRED)
+if(CATKIN_ENABLE_TESTING)
+  find_package(catkin REQUIRED COMPONENTS cell_model roscpp roslaunch rostest sensor_msgs tf2_ros)
+  find_package(yaml-cpp REQUIRED)
+endif()
+
 catkin_package()
 
 # urdf/, launch/, config/, rviz/ and test/ live here; the repository's top level links to them
 # (roslaunch-check and rostest need a file's real path to lie inside its package).
 get_filename_component(CELL_REPO_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../../.." REALPATH)
 
+install(DIRECTORY config launch rviz urdf DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+
 if(CATKIN_ENABLE_TESTING)
-  find_package(catkin REQUIRED COMPONENTS cell_model roscpp sensor_msgs tf2_ros rostest roslaunch)
-  find_package(yaml-cpp REQUIRED)
+  include_directories(${catkin_INCLUDE_DIRS})
 
   # roslaunch-check on every launch file.
   roslaunch_add_file_check(launch)
 
   # The description itself: URDF, meshes, kinematics, limits, sensor frames, generator output.
   catkin_add_gtest(test_cell_description test/description/test_cell_description.cpp)
-  target_include_directories(test_cell_description PRIVATE ${catkin_INCLUDE_DIRS})
   target_link_libraries(test_cell_description ${catkin_LIBRARIES} yaml-cpp gtest_main)
   target_compile_definitions(test_cell_description PRIVATE CELL_REPO_ROOT="${CELL_REPO_ROOT}")
 
@@ -29,8 +34,12 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_install_script gtest_main)
   target_compile_definitions(test_install_script PRIVATE CELL_REPO_ROOT="${CELL_REPO_ROOT}")
 
+  # catkin_lint on every package of the workspace.
+  catkin_add_gtest(test_packaging test/description/test_packaging.cpp)
+  target_link_libraries(test_packaging gtest_main)
+  target_compile_definitions(test_packaging PRIVATE CELL_REPO_ROOT="${CELL_REPO_ROOT}")
+
   # Graph tests.
   add_rostest_gtest(test_tf_reaches_every_link test/tf_reaches_every_link.test test/nodes/tf_reaches_every_link.cpp)
-  target_include_directories(test_tf_reaches_every_link PRIVATE ${catkin_INCLUDE_DIRS})
   target_link_libraries(test_tf_reaches_every_link ${catkin_LIBRARIES})
 endif()

@@ -6,33 +6,34 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 add_compile_options(-Wall -Wextra)
 
 find_package(catkin REQUIRED COMPONENTS kdl_parser)
-find_package(orocos_kdl REQUIRED)
-find_package(urdfdom REQUIRED)
 find_package(Eigen3 REQUIRED)
 find_package(assimp REQUIRED)
+find_package(orocos_kdl REQUIRED)
+find_package(urdfdom REQUIRED)
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES cell_model
+  LIBRARIES ${PROJECT_NAME}
   CATKIN_DEPENDS kdl_parser
-  DEPENDS EIGEN3 urdfdom orocos_kdl
+  DEPENDS EIGEN3 orocos_kdl urdfdom
 )
 
-add_library(cell_model
+include_directories(include ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIR} ${urdfdom_INCLUDE_DIRS}
+  ${orocos_kdl_INCLUDE_DIRS})
+
+add_library(${PROJECT_NAME}
+  src/cell_model.cpp
+  src/mesh_loader.cpp
   src/resource_path.cpp
   src/triangle_mesh.cpp
-  src/mesh_loader.cpp
-  src/cell_model.cpp
 )
-target_include_directories(cell_model PUBLIC include ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIR}
-  ${urdfdom_INCLUDE_DIRS} ${orocos_kdl_INCLUDE_DIRS})
-target_link_libraries(cell_model ${catkin_LIBRARIES} ${urdfdom_LIBRARIES} ${orocos_kdl_LIBRARIES} assimp::assimp)
+target_link_libraries(${PROJECT_NAME} ${catkin_LIBRARIES} ${urdfdom_LIBRARIES} ${orocos_kdl_LIBRARIES} assimp::assimp)
 
-install(TARGETS cell_model ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+install(TARGETS ${PROJECT_NAME} ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_cell_model test/test_cell_model.cpp)
-  target_link_libraries(test_cell_model cell_model gtest_main)
+  target_link_libraries(test_cell_model ${PROJECT_NAME} gtest_main)
 endif()

@@ -5,28 +5,29 @@ set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 add_compile_options(-Wall -Wextra)
 
-find_package(catkin REQUIRED COMPONENTS cell_model roscpp nodelet pluginlib sensor_msgs geometry_msgs tf2_ros)
+find_package(catkin REQUIRED COMPONENTS cell_model geometry_msgs nodelet pluginlib roscpp sensor_msgs tf2_ros)
 find_package(yaml-cpp REQUIRED)
 
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES cell_sim_core
-  CATKIN_DEPENDS cell_model
+  CATKIN_DEPENDS cell_model geometry_msgs nodelet pluginlib roscpp sensor_msgs tf2_ros
 )
+
+include_directories(include ${catkin_INCLUDE_DIRS})
 
 # ROS-free core
 add_library(cell_sim_core src/joint_path.cpp)
-target_include_directories(cell_sim_core PUBLIC include)
 
 # Thin nodelet layer
 add_library(cell_sim_nodelets src/nodelets/demo_motion.cpp)
-target_include_directories(cell_sim_nodelets PRIVATE include ${catkin_INCLUDE_DIRS})
 target_link_libraries(cell_sim_nodelets cell_sim_core ${catkin_LIBRARIES} yaml-cpp)
 add_dependencies(cell_sim_nodelets ${catkin_EXPORTED_TARGETS})
 
 install(TARGETS cell_sim_core cell_sim_nodelets
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
+install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)

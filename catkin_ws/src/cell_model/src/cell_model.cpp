@@ -136,9 +136,6 @@ CellModel CellModel::fromString(const std::string& urdf_xml, const std::string& 
   urdf::ModelInterfaceSharedPtr parsed = urdf::parseURDF(urdf_xml);
   if (!parsed)
     throw ModelError("the URDF does not parse (urdfdom rejected it; its console output says where)");
-  if (!kdl_parser::treeFromUrdfModel(*parsed, model.tree_))
-    throw ModelError("the URDF's kinematic tree cannot be built (kdl_parser)");
-  model.urdf_ = parsed;
   model.name_ = parsed->getName();
   model.root_link_ = parsed->getRoot()->name;
 
@@ -167,6 +164,15 @@ CellModel CellModel::fromString(const std::string& urdf_xml, const std::string& 
     }
   };
   visit(parsed->getRoot());
+
+  // KDL has no floating joint; kdl_parser would turn each into a fixed one with a warning.
+  // Do it quietly on the parsed copy (JointInfo above keeps the true type).
+  for (auto& entry : parsed->joints_)
+    if (entry.second->type == urdf::Joint::FLOATING)
+      entry.second->type = urdf::Joint::FIXED;
+  if (!kdl_parser::treeFromUrdfModel(*parsed, model.tree_))
+    throw ModelError("the URDF's kinematic tree cannot be built (kdl_parser)");
+  model.urdf_ = parsed;
   return model;
 }
 

@@ -46,14 +46,20 @@ private:
     {
       const cell_model::CellModel model = cell_model::CellModel::fromString(description);
       const YAML::Node config = YAML::LoadFile(path_file);
-      const auto joints = config["joints"].as<std::vector<std::string>>();
+      const auto required = [](const YAML::Node& node, const char* key) {
+        if (!node[key])
+          throw std::invalid_argument(std::string("missing key '") + key + "'");
+        return node[key];
+      };
+      const auto joints = required(config, "joints").as<std::vector<std::string>>();
       std::vector<double> limits;
       for (const auto& j : joints)
         limits.push_back(model.joint(j).max_velocity);
       std::vector<JointWaypoint> waypoints;
-      for (const auto& w : config["waypoints"])
-        waypoints.push_back({ w["positions"].as<std::vector<double>>(), w["dwell_s"].as<double>(0.0) });
-      path_ = std::make_unique<JointPath>(joints, limits, waypoints, config["speed_fraction"].as<double>());
+      for (const auto& w : required(config, "waypoints"))
+        waypoints.push_back({ required(w, "positions").as<std::vector<double>>(), w["dwell_s"].as<double>(0.0) });
+      path_ = std::make_unique<JointPath>(joints, limits, waypoints,
+                                          required(config, "speed_fraction").as<double>());
       tools = config["tools"].as<std::vector<std::string>>(std::vector<std::string>{});
       mounted_tool = config["mounted_tool"].as<std::string>("");
       for (const auto& t : tools)
