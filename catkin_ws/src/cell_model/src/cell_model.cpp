@@ -269,6 +269,14 @@ LinkPoses CellModel::linkPoses(const JointPositions& positions, bool missing_as_
   return poses;
 }
 
+KDL::Chain CellModel::chain(const std::string& root, const std::string& tip) const
+{
+  KDL::Chain out;
+  if (!tree_.getChain(root, tip, out))
+    throw ModelError("the description '" + name_ + "' has no chain from '" + root + "' to '" + tip + "'");
+  return out;
+}
+
 Eigen::Isometry3d relativePose(const LinkPoses& poses, const std::string& frame, const std::string& child)
 {
   auto f = poses.find(frame);

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <kdl/chain.hpp>
 #include <kdl/tree.hpp>
 #include <map>
 #include <memory>
@@ -103,6 +104,10 @@ public:
   /// position in `positions` unless `missing_as_zero`; otherwise ModelError names the joint.
   /// Floating joints stay at their URDF origin.
   LinkPoses linkPoses(const JointPositions& positions, bool missing_as_zero = false) const;
+
+  /// The KDL chain from link `root` to link `tip` (for solvers such as inverse kinematics).
+  /// Throws ModelError when there is no such chain.
+  KDL::Chain chain(const std::string& root, const std::string& tip) const;
 
 private:
   CellModel() = default;
