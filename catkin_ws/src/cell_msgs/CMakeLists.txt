@@ -1,0 +1,19 @@
+cmake_minimum_required(VERSION 3.16)
+project(cell_msgs)
+
+find_package(catkin REQUIRED COMPONENTS geometry_msgs message_generation std_msgs)
+
+add_message_files(FILES
+  CellIO.msg
+  DoorCommand.msg
+  HumanRobotDistance.msg
+  PersonArray.msg
+  PersonDistance.msg
+  PersonState.msg
+  RobotStatus.msg
+  SimStatus.msg
+  SpeedCommand.msg
+)
+generate_messages(DEPENDENCIES geometry_msgs std_msgs)
+
+catkin_package(CATKIN_DEPENDS geometry_msgs message_runtime std_msgs)

@@ -1,0 +1,2 @@
+Header header                     # frame_id: cell
+PersonState[] people

@@ -1,0 +1,275 @@
+// The controller emulation: table 1-2 delays, latching, resume, path invariance, programs.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+
+#include "cell_model/resource_path.h"
+#include "cell_sim/robot_controller.h"
+
+using namespace cell_sim;
+
+namespace
+{
+
+const cell_model::CellModel& cell()
+{
+  static const cell_model::CellModel model =
+      cell_model::CellModel::fromFile(cell_model::resolveResourceUri("package://cell_description/urdf/cell.urdf"));
+  return model;
+}
+
+ProgramWaypoint joints(std::vector<double> axes, double speed_mm_s = 100.0)
+{
+  ProgramWaypoint w;
+  w.axes = std::move(axes);
+  w.tcp_speed_mm_s = speed_mm_s;
+  return w;
+}
+
+// A long, slow sweep of joint_1: the TCP moves ~1.4 m on an arc, plenty for every test.
+std::shared_ptr<RobotProgram> sweep(double speed_mm_s, bool loop = true)
+{
+  return std::make_shared<RobotProgram>(
+      cell(), "tool_mount", Eigen::Isometry3d::Identity(),
+      std::vector<ProgramWaypoint>{ joints({ 0, -0.8, 0.3, -0.2, 0, 1.0, 0 }), joints({ 0, 0.8, 0.3, -0.2, 0, 1.0, 0 }, speed_mm_s) },
+      loop);
+}
+
+const double kDt = 0.001;
+
+// Steps until `done(state)` or `limit_s` more seconds; returns the time it became true (or NaN).
+template <typename Predicate>
+double runUntil(RobotController& c, Predicate done, double limit_s)
+{
+  const double end = c.state().time_s + limit_s;
+  for (double t = c.state().time_s + kDt; t <= end + 1e-12; t += kDt)
+    if (done(c.step(t)))
+      return t;
+  return std::nan("");
+}
+
+SpeedRequest run(double scaling = 1.0, double limit = 0.0) { return { SpeedRequest::Mode::Run, scaling, limit }; }
+SpeedRequest stz() { return { SpeedRequest::Mode::ProtectiveStop, 1.0, 0.0 }; }
+SpeedRequest sst() { return { SpeedRequest::Mode::EmergencyStop, 1.0, 0.0 }; }
+
+double settle(RobotController& c, double seconds)
+{
+  runUntil(c, [](const ControllerState&) { return false; }, seconds);
+  return c.state().tcp_speed_mm_s;
+}
+
+}  // namespace
+
+TEST(RobotController, ReproducesTable1SlowDownFrom100To20)
+{
+  RobotController c(sweep(100.0), ControllerTiming());
+  EXPECT_NEAR(settle(c, 1.0), 100.0, 1e-6);
+  const double t0 = c.state().time_s;
+  c.command(run(0.2), t0);
+  const double t = runUntil(c, [](const ControllerState& s) { return s.tcp_speed_mm_s <= 20.0 + 1e-9; }, 2.0);
+  EXPECT_NEAR(t - t0, 0.553, 0.05 * 0.553);
+  EXPECT_NEAR(settle(c, 0.5), 20.0, 1e-6);
+}
+
+TEST(RobotController, ReproducesTable1SlowDownFrom50To20)
+{
+  RobotController c(sweep(50.0), ControllerTiming());
+  EXPECT_NEAR(settle(c, 1.0), 50.0, 1e-6);
+  const double t0 = c.state().time_s;
+  c.command(run(1.0, 20.0), t0);  // the constant v_slow of the experiments, as a speed limit
+  const double t = runUntil(c, [](const ControllerState& s) { return s.tcp_speed_mm_s <= 20.0 + 1e-9; }, 2.0);
+  EXPECT_NEAR(t - t0, 0.537, 0.05 * 0.537);
+}
+
+TEST(RobotController, ReproducesTable1ProtectiveStopFrom20)
+{
+  RobotController c(sweep(50.0), ControllerTiming());
+  c.command(run(1.0, 20.0), 0.0);
+  EXPECT_NEAR(settle(c, 2.0), 20.0, 1e-6);
+  const double t0 = c.state().time_s;
+  c.command(stz(), t0);
+  const double t = runUntil(c, [](const ControllerState& s) { return s.tcp_speed_mm_s <= 0.0; }, 2.0);
+  EXPECT_NEAR(t - t0, 0.339, 0.05 * 0.339);
+  EXPECT_EQ(c.state().mode, ControllerState::Mode::ProtectiveStop);
+  EXPECT_TRUE(c.state().motors_on) << "Safe Tool Zone keeps the power on";
+  EXPECT_FALSE(c.state().brakes_engaged);
+}
+
+TEST(RobotController, ReproducesTable2EmergencyStopFrom100)
+{
+  RobotController c(sweep(100.0), ControllerTiming());
+  EXPECT_NEAR(settle(c, 1.0), 100.0, 1e-6);
+  const double t0 = c.state().time_s;
+  c.command(sst(), t0);
+  const double t = runUntil(c, [](const ControllerState& s) { return s.tcp_speed_mm_s <= 0.0; }, 1.0);
+  EXPECT_NEAR(t - t0, 0.081, 0.05 * 0.081);
+  EXPECT_EQ(c.state().mode, ControllerState::Mode::EmergencyStop);
+  EXPECT_FALSE(c.state().motors_on);
+  EXPECT_TRUE(c.state().brakes_engaged);
+}
+
+TEST(RobotController, EmergencyStopLatchesUntilResetAndResetAloneDoesNotMove)
+{
+  RobotController c(sweep(100.0), ControllerTiming());
+  settle(c, 1.0);
+  c.command(sst(), c.state().time_s);
+  settle(c, 0.01);
+  EXPECT_FALSE(c.reset(c.state().time_s)) << "no reset while still moving";
+  settle(c, 0.5);
+  c.command(run(), c.state().time_s);  // ignored while latched
+  EXPECT_EQ(settle(c, 2.0), 0.0);
+  const double frozen = c.state().path.distance_m;
+  EXPECT_TRUE(c.reset(c.state().time_s));
+  EXPECT_TRUE(c.state().motors_on);
+  EXPECT_FALSE(c.state().brakes_engaged);
+  EXPECT_EQ(settle(c, 2.0), 0.0) << "a reset restores permission, not motion";
+  EXPECT_DOUBLE_EQ(c.state().path.distance_m, frozen);
+  c.command(run(), c.state().time_s);
+  EXPECT_NEAR(settle(c, 1.0), 100.0, 1e-6);
+  EXPECT_EQ(c.state().mode, ControllerState::Mode::Running);
+}
+
+TEST(RobotController, ProtectiveStopResumesWhenReleased)
+{
+  ControllerTiming timing;
+  RobotController c(sweep(100.0), timing);
+  settle(c, 1.0);
+  c.command(stz(), c.state().time_s);
+  EXPECT_EQ(settle(c, 1.0), 0.0);
+  const double t0 = c.state().time_s;
+  c.command(run(), t0);
+  const double t = runUntil(c, [](const ControllerState& s) { return s.tcp_speed_mm_s > 0.0; }, 2.0);
+  EXPECT_NEAR(t - t0, timing.resume_delay_s, 2 * kDt);
+  EXPECT_NEAR(settle(c, 1.0), 100.0, 1e-6);
+}
+
+TEST(RobotController, AStopOvertakesASlowerSpeedChangeStillInItsDelay)
+{
+  RobotController c(sweep(100.0), ControllerTiming());
+  settle(c, 1.0);
+  const double t0 = c.state().time_s;
+  c.command(run(0.5), t0);
+  c.command(stz(), t0 + 0.05);
+  const double t = runUntil(c, [](const ControllerState& s) { return s.tcp_speed_mm_s <= 0.0; }, 2.0);
+  EXPECT_NEAR(t - (t0 + 0.05), 0.333 + 100.0 / 3125.0, 0.01);
+  EXPECT_EQ(settle(c, 1.0), 0.0) << "the earlier speed change must not release the stop";
+}
+
+TEST(RobotController, KeepsTheGeometricPathUnderAnySpeedProfile)
+{
+  // Same program, two very different speed histories: the TCP visits the same points.
+  auto program = sweep(100.0);
+  RobotController a(program, ControllerTiming()), b(program, ControllerTiming());
+  std::vector<Eigen::Vector3d> path_a;
+  for (double t = kDt; t < 8.0; t += kDt)
+    path_a.push_back(a.step(t).path.tcp);
+  b.command(run(0.3), 0.5);
+  b.command(stz(), 2.0);
+  b.command(run(1.0, 20.0), 3.0);
+  b.command(run(0.8), 5.0);
+  double worst = 0.0;
+  for (double t = kDt; t < 8.0; t += kDt)
+  {
+    const Eigen::Vector3d p = b.step(t).path.tcp;
+    double nearest = 1e9;
+    for (std::size_t i = 0; i + 1 < path_a.size(); ++i)
+    {
+      const Eigen::Vector3d d = path_a[i + 1] - path_a[i];
+      const double len2 = d.squaredNorm();
+      const double u = len2 > 0 ? std::clamp((p - path_a[i]).dot(d) / len2, 0.0, 1.0) : 0.0;
+      nearest = std::min(nearest, (path_a[i] + u * d - p).norm());
+    }
+    worst = std::max(worst, nearest);
+  }
+  EXPECT_LT(worst, 1e-3);
+}
+
+TEST(RobotController, ReportedSpeedIsTheTcpSpeed)
+{
+  RobotController c(sweep(100.0), ControllerTiming());
+  settle(c, 1.0);
+  const Eigen::Vector3d p0 = c.state().path.tcp;
+  settle(c, 0.5);
+  const double measured = (c.state().path.tcp - p0).norm() / 0.5 * 1000.0;  // chord of a large arc
+  EXPECT_NEAR(measured, 100.0, 2.0);
+}
+
+TEST(RobotProgram, CartesianWaypointsAndStraightLines)
+{
+  // Two TCP poses 0.4 m apart in front of the robot, tool pointing down.
+  const auto start = joints({ 0.0, 0.0, 0.4, -0.3, 0.0, 1.3, 0.0 });
+  RobotProgram probe(cell(), "tool_mount", Eigen::Isometry3d::Identity(), { start, joints({ 0.0, 0.1, 0.4, -0.3, 0.0, 1.3, 0.0 }) }, false);
+  ProgramWaypoint goal;
+  goal.motion = ProgramWaypoint::Motion::Linear;
+  goal.track_m = 0.2;
+  goal.tcp_speed_mm_s = 50.0;
+  const Eigen::Vector3d p_start = probe.tcpPosition(start.axes);
+  goal.tcp_in_cell.translation() = p_start + Eigen::Vector3d(0.2, 0.3, -0.1);
+  const auto poses = cell().linkPoses({ { "track_joint", 0.0 }, { "joint_1", 0.0 }, { "joint_2", 0.4 }, { "joint_3", -0.3 },
+                                        { "joint_4", 0.0 }, { "joint_5", 1.3 }, { "joint_6", 0.0 } }, true);
+  goal.tcp_in_cell.linear() = poses.at("tool_mount").linear();
+  RobotProgram program(cell(), "tool_mount", Eigen::Isometry3d::Identity(), { start, goal }, false);
+  const PathPoint end = program.at(0, 1.0);
+  EXPECT_LT((end.tcp - goal.tcp_in_cell.translation()).norm(), 1e-4);
+  EXPECT_NEAR(end.axes[0], 0.2, 1e-9);
+  EXPECT_NEAR(program.segmentLength(0), (goal.tcp_in_cell.translation() - p_start).norm(), 1e-3);
+  for (double f = 0.0; f <= 1.0; f += 0.01)
+  {
+    const Eigen::Vector3d p = program.at(0, f).tcp;
+    const Eigen::Vector3d line = goal.tcp_in_cell.translation() - p_start;
+    const double u = (p - p_start).dot(line) / line.squaredNorm();
+    EXPECT_LT((p_start + u * line - p).norm(), 1e-3) << "fraction " << f;
+  }
+}
+
+TEST(RobotProgram, CapsSpeedsToAxisLimitsAndRejectsBadWaypoints)
+{
+  // A pure joint_6 rotation: the TCP hardly moves, so the nominal length is used and joint_6's
+  // 6.283 rad/s limit caps the speed.
+  RobotProgram spin(cell(), "tool_mount", Eigen::Isometry3d::Identity(),
+                    { joints({ 0, 0, 0, 0, 0, 0, 0 }), joints({ 0, 0, 0, 0, 0, 0, 3.0 }, 5000.0) }, false);
+  EXPECT_DOUBLE_EQ(spin.segmentLength(0), RobotProgram::kMinSegmentLength);
+  const double seconds = spin.segmentLength(0) / (spin.segmentSpeed(0) / 1000.0);
+  EXPECT_GE(seconds, 3.0 / 6.283 - 1e-6);
+  EXPECT_THROW(RobotProgram(cell(), "tool_mount", Eigen::Isometry3d::Identity(),
+                            { joints({ 0, 0, 0, 0, 0, 0, 0 }), joints({ 0, 0, 3.0, 0, 0, 0, 0 }) }, false),
+               ProgramError);  // joint_2 beyond 150 deg
+  EXPECT_THROW(RobotProgram(cell(), "tool_mount", Eigen::Isometry3d::Identity(),
+                            { joints({ 0, 0, 0, 0, 0, 0, 0 }), joints({ 0, 0, 0, 0, 0, 0 }) }, false),
+               ProgramError);  // 6 values
+  EXPECT_THROW(RobotProgram(cell(), "tool_mount", Eigen::Isometry3d::Identity(),
+                            { joints({ 0, 0, 0, 0, 0, 0, 0 }), joints({ 0, 0.1, 0, 0, 0, 0, 0 }, 0.0) }, false),
+               ProgramError);  // speed 0
+  try
+  {
+    RobotProgram(cell(), "tool_mount", Eigen::Isometry3d::Identity(),
+                 { joints({ 0, 0, 0, 0, 0, 0, 0 }), joints({ 5.0, 0, 0, 0, 0, 0, 0 }) }, false);
+    FAIL();
+  }
+  catch (const ProgramError& e)
+  {
+    EXPECT_NE(std::string(e.what()).find("waypoint 1"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("track_joint"), std::string::npos) << e.what();
+  }
+}
+
+TEST(RobotController, NonLoopingProgramEnds)
+{
+  RobotController c(sweep(200.0, false), ControllerTiming());
+  const double t = runUntil(c, [](const ControllerState& s) { return s.mode == ControllerState::Mode::ProgramEnd; }, 30.0);
+  EXPECT_FALSE(std::isnan(t));
+  EXPECT_EQ(c.state().tcp_speed_mm_s, 0.0);
+  EXPECT_NEAR(c.state().path.axes[1], 0.8, 1e-9) << "stops on the last waypoint";
+}
+
+TEST(RobotController, RejectsBadRequestsAndTiming)
+{
+  RobotController c(sweep(100.0), ControllerTiming());
+  EXPECT_THROW(c.command(run(1.5), 0.0), std::invalid_argument);
+  EXPECT_THROW(c.command(run(NAN), 0.0), std::invalid_argument);
+  EXPECT_THROW(c.command(run(1.0, -5.0), 0.0), std::invalid_argument);
+  ControllerTiming bad;
+  bad.deceleration_mm_s2 = 0.0;
+  EXPECT_THROW(RobotController(sweep(100.0), bad), std::invalid_argument);
+}
