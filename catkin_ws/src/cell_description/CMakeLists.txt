@@ -23,6 +23,7 @@ if(CATKIN_ENABLE_TESTING)
 
   # roslaunch-check on every launch file.
   roslaunch_add_file_check(launch)
+  roslaunch_add_file_check(launch/include)
 
   # The description itself: URDF, meshes, kinematics, limits, sensor frames, generator output.
   catkin_add_gtest(test_cell_description test/description/test_cell_description.cpp)

@@ -1,5 +1,5 @@
 <library path="lib/libcell_sim_nodelets">
-  <class name="cell_sim/DemoMotion" type="cell_sim::DemoMotion" base_class_type="nodelet::Nodelet">
-    <description>Looping demo path on /joint_states (robot, track, doors) and the tool frames; the stand-in joint-state source until the simulator exists.</description>
+  <class name="cell_sim/Simulator" type="cell_sim::Simulator" base_class_type="nodelet::Nodelet">
+    <description>The cell simulator: runs a scenario and publishes /clock, joint states, depth images, scans, cell I/O, robot status and ground truth.</description>
   </class>
 </library>

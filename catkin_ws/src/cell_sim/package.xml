@@ -12,10 +12,17 @@
   <buildtool_depend>catkin</buildtool_depend>
   <depend>cell_model</depend>
   <depend>cell_msgs</depend>
+  <depend>depth_render</depend>
+  <depend>human_model</depend>
+  <depend>bullet</depend>
+  <depend>opencv</depend>
   <depend>roscpp</depend>
   <depend>nodelet</depend>
   <depend>pluginlib</depend>
+  <depend>rosgraph_msgs</depend>
   <depend>sensor_msgs</depend>
+  <depend>std_msgs</depend>
+  <depend>std_srvs</depend>
   <depend>geometry_msgs</depend>
   <depend>tf2_ros</depend>
   <depend>yaml-cpp</depend>

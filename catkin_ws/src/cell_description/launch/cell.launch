@@ -1,14 +1,18 @@
 <launch>
-  <!-- The cell in one nodelet manager: description, joint-state source, optional rviz.
-       ./cell run [rviz:=true] [manager:=...] [demo:=false] -->
-  <arg name="rviz" default="false" doc="open rviz with rviz/cell.rviz"/>
+  <!-- The simulated cell in one nodelet manager: description, simulator, optional rviz.
+       ./cell run [scenario:=...] [rviz:=true] [realtime:=false] [lockstep:=true] -->
+  <arg name="scenario" default="$(find cell_description)/config/scenarios/default.yaml" doc="scenario file (config/scenarios/)"/>
+  <arg name="rviz" default="false" doc="open rviz with rviz_config (and make point clouds of the inner cameras)"/>
   <arg name="rviz_config" default="$(find cell_description)/rviz/cell.rviz" doc="rviz config to open"/>
   <arg name="manager" default="cell_manager" doc="name of the nodelet manager every nodelet joins"/>
-  <arg name="demo" default="true" doc="drive robot, track and doors along config/demo_path.yaml"/>
-  <arg name="demo_path" default="$(find cell_description)/config/demo_path.yaml" doc="demo path file"/>
-  <arg name="use_sim_time" default="false" doc="use /clock (bag replay, simulator)"/>
+  <arg name="realtime" default="true" doc="pace the simulation to the wall clock (false: as fast as possible)"/>
+  <arg name="lockstep" default="false" doc="after each sensor frame, wait for lockstep_ack_topics"/>
+  <arg name="lockstep_ack_topics" default="[]" doc="YAML list of std_msgs/Header topics the simulator waits for in lockstep"/>
+  <arg name="exit_at_end" default="true" doc="shut the manager down when the scenario ends"/>
+  <arg name="clouds" default="$(arg rviz)" doc="depth_image_proc point clouds of the inner cameras"/>
 
-  <param name="use_sim_time" value="$(arg use_sim_time)"/>
+  <!-- Everything runs on the simulator's /clock. -->
+  <param name="use_sim_time" value="true"/>
 
   <include file="$(find cell_description)/launch/description.launch"/>
 
@@ -16,11 +20,26 @@
     <param name="num_worker_threads" value="4"/>
   </node>
 
-  <node if="$(arg demo)" pkg="nodelet" type="nodelet" name="demo_motion"
-        args="load cell_sim/DemoMotion $(arg manager)" output="screen" required="true">
-    <param name="path_file" value="$(arg demo_path)"/>
-    <param name="rate_hz" value="200"/>
+  <node pkg="nodelet" type="nodelet" name="simulator" args="load cell_sim/Simulator $(arg manager)" output="screen"
+        required="true">
+    <param name="scenario_file" value="$(arg scenario)"/>
+    <param name="sensors_file" value="$(find cell_description)/config/sensors.yaml"/>
+    <param name="realtime" value="$(arg realtime)"/>
+    <param name="lockstep" value="$(arg lockstep)"/>
+    <rosparam param="lockstep_ack_topics" subst_value="true">$(arg lockstep_ack_topics)</rosparam>
+    <param name="exit_at_end" value="$(arg exit_at_end)"/>
   </node>
+
+  <group if="$(arg clouds)">
+    <include file="$(find cell_description)/launch/include/depth_cloud.launch">
+      <arg name="camera" value="kinect_inner_left"/>
+      <arg name="manager" value="$(arg manager)"/>
+    </include>
+    <include file="$(find cell_description)/launch/include/depth_cloud.launch">
+      <arg name="camera" value="kinect_inner_right"/>
+      <arg name="manager" value="$(arg manager)"/>
+    </include>
+  </group>
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(arg rviz_config)"/>
 </launch>

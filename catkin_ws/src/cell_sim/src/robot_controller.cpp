@@ -55,8 +55,9 @@ void ControllerTiming::validate() const
   requirePositive(acceleration_mm_s2, "acceleration_mm_s2");
 }
 
-RobotController::RobotController(std::shared_ptr<const RobotProgram> program, const ControllerTiming& timing)
-  : program_(std::move(program)), timing_(timing)
+RobotController::RobotController(std::shared_ptr<const RobotProgram> program, const ControllerTiming& timing,
+                                 const SpeedRequest& initial)
+  : program_(std::move(program)), timing_(timing), effective_(initial), last_requested_(initial)
 {
   if (!program_)
     throw std::invalid_argument("the controller needs a program");
@@ -64,6 +65,10 @@ RobotController::RobotController(std::shared_ptr<const RobotProgram> program, co
   state_.path = program_->start();
   state_.programmed_speed_mm_s = program_->segmentSpeed(0);
   state_.target_speed_mm_s = targetSpeed();
+  if (initial.mode == SpeedRequest::Mode::EmergencyStop)
+    throw std::invalid_argument("a controller cannot start in an emergency stop");
+  if (initial.mode == SpeedRequest::Mode::ProtectiveStop)
+    state_.mode = ControllerState::Mode::ProtectiveStop;
 }
 
 double RobotController::delayFor(const SpeedRequest& from, const SpeedRequest& to) const

@@ -75,7 +75,10 @@ struct ControllerState
 class RobotController
 {
 public:
-  RobotController(std::shared_ptr<const RobotProgram> program, const ControllerTiming& timing);
+  /// `initial` is the request in force at time 0 (a controller that must wait for the safety
+  /// manager starts in a protective stop).
+  RobotController(std::shared_ptr<const RobotProgram> program, const ControllerTiming& timing,
+                  const SpeedRequest& initial = SpeedRequest());
 
   /// A new request at time `now_s` (seconds, the controller's clock). It takes effect after the
   /// delay that fits the change; requests queue up in order.

@@ -1,0 +1,229 @@
+// The simulated cell, ROS-free: robot controller emulation, doors, people, depth cameras, laser
+// scanners, cell I/O, faults and ground truth, advanced event by event on a simulated clock.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <deque>
+#include <map>
+#include <memory>
+#include <optional>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "cell_model/cell_model.h"
+#include "cell_sim/cell_world.h"
+#include "cell_sim/person_timeline.h"
+#include "cell_sim/robot_controller.h"
+#include "cell_sim/scenario.h"
+#include "cell_sim/sensor_models.h"
+#include "depth_render/depth_renderer.h"
+
+namespace cell_sim
+{
+
+/// One depth camera of config/sensors.yaml.
+struct CameraConfig
+{
+  std::string name;
+  std::string role;  ///< inner or outer
+  CameraIntrinsics intrinsics;
+  double rate_hz = 30.0;
+  double min_range_m = 0.5, max_range_m = 4.5;
+};
+
+/// One laser scanner of config/sensors.yaml (REP 117 scan parameters).
+struct ScannerConfig
+{
+  std::string name;
+  double angle_min = 0.0, angle_max = 0.0, angle_increment = 0.0;
+  double rate_hz = 33.3;
+  double range_min_m = 0.05, range_max_m = 8.0;
+  std::size_t beams() const;
+};
+
+struct SensorsConfig
+{
+  std::vector<CameraConfig> cameras;
+  std::vector<ScannerConfig> scanners;
+};
+/// Reads config/sensors.yaml; throws std::runtime_error naming the file and the key.
+SensorsConfig loadSensorsConfig(const std::string& path);
+
+/// Labels of the ground-truth label images.
+enum : std::uint16_t
+{
+  kLabelNothing = 0,
+  kLabelCell = 1,         ///< fixtures, walls, doors, parked tools, sensors
+  kLabelRobot = 2,        ///< the robot links, the track carriage and the mounted tool
+  kLabelFirstPerson = 3,  ///< person i has label kLabelFirstPerson + i
+};
+
+struct JointStateSample
+{
+  double stamp_s = 0.0;            ///< the instant the positions belong to
+  std::vector<std::string> names;  ///< robot axes, then the doors
+  std::vector<double> positions;
+  ControllerState controller;
+  std::string tool;
+};
+
+struct DepthFrame
+{
+  std::string camera;
+  double stamp_s = 0.0;
+  cv::Mat image;              ///< CV_16UC1 mm (0 invalid) or CV_32FC1 m (NaN invalid)
+  cv::Mat labels;             ///< CV_16UC1 ground-truth labels of the ideal image
+  cv::Mat ideal_m;            ///< CV_32FC1 noise-free depth, 0 = nothing (ground truth)
+  Eigen::Isometry3d true_pose = Eigen::Isometry3d::Identity();  ///< optical frame in cell (with drift)
+};
+
+struct ScanFrame
+{
+  std::string scanner;
+  double stamp_s = 0.0;
+  std::vector<float> ranges;
+};
+
+struct CellIOSample
+{
+  double stamp_s = 0.0;
+  std::vector<std::string> door_names;
+  std::vector<double> door_positions;
+  std::vector<bool> door_closed;
+  std::vector<std::string> tool_names;
+  std::vector<bool> tool_parked;
+  std::string mounted_tool;
+  bool spindle_running = false;
+  bool emergency_stop_pressed = false;
+};
+
+struct PersonTruth
+{
+  std::string name;
+  PersonInstant instant;
+  bool inside_cabin = false;
+  human_model::Skeleton skeleton{};
+  PersonRobotDistance distance;
+};
+
+struct GroundTruthSample
+{
+  double stamp_s = 0.0;
+  double min_distance_m = 0.0;  ///< +inf when nobody is present
+  std::string closest_person;
+  std::vector<PersonTruth> people;
+};
+
+/// Everything produced at one event time. A camera frame may be a repeat (freeze fault).
+struct StepOutputs
+{
+  double time_s = 0.0;
+  std::vector<JointStateSample> joint_states;  ///< may be several when a delay fault releases them
+  std::vector<DepthFrame> depth_frames;
+  std::vector<ScanFrame> scans;
+  std::optional<CellIOSample> cell_io;
+  std::optional<GroundTruthSample> distance_truth;  ///< with each controller step
+  std::optional<GroundTruthSample> people_truth;    ///< at the camera rate, with skeletons
+  bool finished = false;                            ///< the scenario has reached its end
+};
+
+/// Where the simulator's time goes (CPU seconds of the calling thread, and call counts).
+struct SimulatorProfile
+{
+  double render_s = 0, noise_s = 0, scan_s = 0, distance_s = 0, scene_s = 0;
+  std::size_t renders = 0, scans = 0, distances = 0, scene_updates = 0;
+};
+
+class CellSimulator
+{
+public:
+  /// Builds the world for `scenario` and checks every name it uses against the description and
+  /// the sensors. Throws ScenarioError (naming the key) or the cell_model errors.
+  CellSimulator(const cell_model::CellModel& model, const SensorsConfig& sensors, const Scenario& scenario);
+  ~CellSimulator();
+
+  /// Time of the next event, seconds since the scenario start.
+  double nextEventTime() const;
+  /// Processes every event due at nextEventTime().
+  StepOutputs step();
+  double time() const { return static_cast<double>(now_ns_) * 1e-9; }
+  bool finished() const { return finished_; }
+
+  /// Speed command from the safety manager at the current time.
+  void commandSpeed(const SpeedRequest& request);
+  /// Reset of a latched emergency stop; false when not accepted (still moving, not latched).
+  bool resetEmergencyStop();
+  /// Opens or closes a sliding door; hinged doors move only by hand (returns false).
+  bool commandDoor(const std::string& door, bool open);
+  void setEmergencyStopButton(bool pressed);
+
+  const Scenario& scenario() const { return scenario_; }
+  const SensorsConfig& sensors() const { return sensors_; }
+  const RobotController& controller() const { return *controller_; }
+  std::vector<std::string> activeFaults() const;
+  const SimulatorProfile& profile() const { return profile_; }
+  /// The calibrated pose of a camera's optical frame in the cell (what TF says).
+  const Eigen::Isometry3d& calibratedCameraPose(const std::string& camera) const;
+
+private:
+  struct CameraRuntime;
+  struct Door
+  {
+    std::string name;
+    double position = 0.0, target = 0.0, open_position = 0.0, speed = 0.5;
+    bool automatic = true;
+  };
+  struct PersonRuntime;
+
+  void updateScene();
+  cell_model::LinkPoses linkPoses() const;
+  JointStateSample jointSample() const;
+  GroundTruthSample groundTruth(bool with_skeletons) const;
+  DepthFrame renderCamera(CameraRuntime& camera);
+  bool faultActive(FaultSpec::Type type, const std::string& target, const FaultSpec** which = nullptr) const;
+
+  cell_model::CellModel model_;
+  SensorsConfig sensors_;
+  Scenario scenario_;
+  std::shared_ptr<RobotProgram> program_;
+  std::unique_ptr<RobotController> controller_;
+  std::unique_ptr<CellWorld> world_;
+  std::unique_ptr<depth_render::DepthRenderer> renderer_;
+  std::vector<std::unique_ptr<CameraRuntime>> cameras_;
+  std::vector<ScannerConfig> scanners_;
+  std::map<std::string, Eigen::Isometry3d> scanner_poses_;
+  std::vector<Door> doors_;
+  std::vector<std::unique_ptr<PersonRuntime>> people_;
+  std::vector<std::string> robot_links_;
+  std::string mounted_tool_;
+  std::vector<std::string> tools_;
+  bool estop_pressed_ = false;
+  FastRandom scan_random_;
+
+  std::int64_t now_ns_ = 0;
+  std::int64_t duration_ns_ = 0;
+  std::int64_t next_joint_ns_ = 0, next_io_ns_ = 0, next_people_ns_ = 0;
+  std::vector<std::int64_t> next_scan_ns_;
+  std::int64_t last_command_ns_ = -1;
+  bool watchdog_stopped_ = false;
+  std::deque<JointStateSample> delayed_joint_states_;
+  std::deque<std::int64_t> delayed_release_;  ///< when each delayed sample is published
+  cell_model::LinkPoses poses_;               ///< every link at now_ns_
+  double scene_time_ = 0.0;                   ///< the time updateScene() last ran for
+  std::vector<PersonInstant> instants_;  ///< people at now_ns_
+  bool finished_ = false;
+  mutable SimulatorProfile profile_;
+  /// Every collision shape of the description, uploaded to the renderer once.
+  struct RenderShape
+  {
+    std::string link;
+    depth_render::MeshId mesh = 0;
+    Eigen::Isometry3d origin = Eigen::Isometry3d::Identity();  ///< in its link
+    std::uint16_t label = kLabelCell;
+  };
+  std::vector<RenderShape> render_shapes_;
+  std::size_t next_door_action_ = 0;
+};
+
+}  // namespace cell_sim

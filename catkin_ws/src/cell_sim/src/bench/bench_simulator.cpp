@@ -1,0 +1,67 @@
+// Benchmark (not a test): real-time factor and CPU of the whole simulator core, and the cost of
+// its parts, on this machine. Usage:
+//   bench_simulator [SCENARIO] [SIM_SECONDS]   (default: config/scenarios/default.yaml, 20 s)
+// Prints: simulated seconds per wall second and per CPU second when run as fast as possible,
+// and per-part times (ms per call).
+#include <chrono>
+#include <cstdio>
+#include <ctime>
+#include <string>
+
+#include "cell_model/resource_path.h"
+#include "cell_sim/cell_simulator.h"
+
+using namespace cell_sim;
+
+namespace
+{
+
+double cpuSeconds()
+{
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+double wallSeconds()
+{
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+}  // namespace
+
+int main(int argc, char** argv)
+{
+  const std::string package = cell_model::findPackagePath("cell_description");
+  const std::string scenario_path = argc > 1 && argv[1][0] ? argv[1] : package + "/config/scenarios/default.yaml";
+  const double sim_seconds = argc > 2 ? std::stod(argv[2]) : 20.0;
+  const auto model = cell_model::CellModel::fromFile(package + "/urdf/cell.urdf");
+  const SensorsConfig sensors = loadSensorsConfig(package + "/config/sensors.yaml");
+  Scenario scenario = loadScenario(scenario_path);
+  scenario.duration_s = std::min(scenario.duration_s, sim_seconds);
+
+  CellSimulator sim(model, sensors, scenario);
+  std::size_t frames = 0, scans = 0, joint_states = 0;
+  const double wall0 = wallSeconds(), cpu0 = cpuSeconds();
+  while (!sim.finished())
+  {
+    const StepOutputs out = sim.step();
+    frames += out.depth_frames.size();
+    scans += out.scans.size();
+    joint_states += out.joint_states.size();
+  }
+  const double wall = wallSeconds() - wall0, cpu = cpuSeconds() - cpu0;
+  std::printf("bench_simulator: scenario '%s', %.1f simulated s, %zu cameras, %zu scanners, %zu people\n",
+              scenario.name.c_str(), sim.time(), sensors.cameras.size(), sensors.scanners.size(), scenario.people.size());
+  std::printf("  outputs: %zu depth frames (%.1f Hz), %zu scans (%.1f Hz), %zu joint states (%.1f Hz)\n", frames,
+              frames / sim.time(), scans, scans / sim.time(), joint_states, joint_states / sim.time());
+  std::printf("  as fast as possible: %.2f s wall, %.2f s CPU -> real-time factor %.2f, %.2f simulated s per CPU s\n",
+              wall, cpu, sim.time() / wall, sim.time() / cpu);
+  std::printf("  CPU needed at real time: %.0f %% of one core\n", 100.0 * cpu / sim.time());
+  const auto& p = sim.profile();
+  std::printf("  per call (ms): render %.2f, depth noise %.2f, scan %.2f, ground-truth distance %.3f, scene update %.3f\n",
+              p.render_s * 1e3 / std::max<std::size_t>(1, p.renders), p.noise_s * 1e3 / std::max<std::size_t>(1, p.renders),
+              p.scan_s * 1e3 / std::max<std::size_t>(1, p.scans), p.distance_s * 1e3 / std::max<std::size_t>(1, p.distances),
+              p.scene_s * 1e3 / std::max<std::size_t>(1, p.scene_updates));
+  return 0;
+}

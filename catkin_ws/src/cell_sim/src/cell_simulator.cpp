@@ -1,0 +1,662 @@
+#include "cell_sim/cell_simulator.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <ctime>
+#include <limits>
+
+namespace cell_sim
+{
+namespace
+{
+
+constexpr std::int64_t kSecond = 1000000000;
+
+// CPU time of the calling thread: the simulator's parts are measured where they run.
+// The renderer works on its own thread, so its share is measured in wall time around the call.
+double wallThreadSafeNow()
+{
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+double threadCpuSeconds()
+{
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+constexpr std::int64_t kJointPeriod = kSecond / 200;  // joint states and controller, 200 Hz
+constexpr std::int64_t kIoPeriod = kSecond / 20;      // cell I/O, 20 Hz
+constexpr std::int64_t kPeoplePeriod = kSecond / 30;  // skeleton ground truth, 30 Hz
+
+std::int64_t toNs(double s) { return static_cast<std::int64_t>(std::llround(s * 1e9)); }
+
+Eigen::Isometry3d xyzRpy(const Eigen::Vector3d& xyz, const Eigen::Vector3d& rpy)
+{
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.translation() = xyz;
+  t.linear() = (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
+                Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX()))
+                   .toRotationMatrix();
+  return t;
+}
+
+}  // namespace
+
+std::size_t ScannerConfig::beams() const
+{
+  return static_cast<std::size_t>(std::llround((angle_max - angle_min) / angle_increment)) + 1;
+}
+
+SensorsConfig loadSensorsConfig(const std::string& path)
+{
+  SensorsConfig out;
+  YAML::Node root;
+  try
+  {
+    root = YAML::LoadFile(path);
+  }
+  catch (const YAML::Exception& e)
+  {
+    throw std::runtime_error(path + ": " + e.what());
+  }
+  auto number = [&](const YAML::Node& n, const std::string& where, const char* key, double min, double max) {
+    if (!n[key])
+      throw std::runtime_error(path + ": " + where + "." + key + " is missing");
+    const double v = n[key].as<double>();
+    if (!(v >= min && v <= max))
+      throw std::runtime_error(path + ": " + where + "." + key + " is out of range");
+    return v;
+  };
+  for (const auto& entry : root["cameras"])
+  {
+    CameraConfig c;
+    c.name = entry.first.as<std::string>();
+    const YAML::Node n = entry.second;
+    const std::string where = "cameras." + c.name;
+    c.role = n["role"] ? n["role"].as<std::string>() : "inner";
+    c.intrinsics.width = static_cast<int>(number(n, where, "width", 1, 8192));
+    c.intrinsics.height = static_cast<int>(number(n, where, "height", 1, 8192));
+    c.intrinsics.fx = number(n, where, "fx", 1, 1e5);
+    c.intrinsics.fy = number(n, where, "fy", 1, 1e5);
+    c.intrinsics.cx = number(n, where, "cx", -1e4, 1e4);
+    c.intrinsics.cy = number(n, where, "cy", -1e4, 1e4);
+    c.rate_hz = number(n, where, "rate_hz", 0.1, 1000);
+    c.min_range_m = number(n, where, "min_range_m", 0, 100);
+    c.max_range_m = number(n, where, "max_range_m", c.min_range_m, 100);
+    out.cameras.push_back(c);
+  }
+  for (const auto& entry : root["scanners"])
+  {
+    ScannerConfig s;
+    s.name = entry.first.as<std::string>();
+    const YAML::Node n = entry.second;
+    const std::string where = "scanners." + s.name;
+    s.angle_min = number(n, where, "angle_min_rad", -M_PI, M_PI);
+    s.angle_max = number(n, where, "angle_max_rad", s.angle_min, M_PI);
+    s.angle_increment = number(n, where, "angle_increment_rad", 1e-5, 1.0);
+    s.rate_hz = number(n, where, "rate_hz", 0.1, 1000);
+    s.range_min_m = number(n, where, "range_min_m", 0, 100);
+    s.range_max_m = number(n, where, "range_max_m", s.range_min_m, 100);
+    out.scanners.push_back(s);
+  }
+  if (out.cameras.empty() || out.scanners.empty())
+    throw std::runtime_error(path + ": needs 'cameras' and 'scanners'");
+  return out;
+}
+
+struct CellSimulator::CameraRuntime
+{
+  CameraConfig config;
+  Eigen::Isometry3d calibrated_pose = Eigen::Isometry3d::Identity();
+  std::unique_ptr<DepthNoiseModel> noise;
+  std::int64_t offset_ns = 0;
+  std::int64_t frame_index = 0;
+  std::int64_t next_ns = 0;
+  std::int64_t last_emit_ns = -1;
+  std::optional<DepthFrame> last_frame;
+  depth_render::RenderOutput render;
+  cv::Mat noisy;
+
+  void scheduleNext()
+  {
+    ++frame_index;
+    next_ns = offset_ns + static_cast<std::int64_t>(std::llround(static_cast<double>(frame_index) * 1e9 / config.rate_hz));
+  }
+};
+
+struct CellSimulator::PersonRuntime
+{
+  PersonSpec spec;
+  std::unique_ptr<human_model::Person> person;
+  std::unique_ptr<PersonTimeline> timeline;
+  std::size_t world_index = 0;
+  std::vector<depth_render::MeshId> meshes;  ///< per shape
+};
+
+CellSimulator::CellSimulator(const cell_model::CellModel& model, const SensorsConfig& sensors, const Scenario& scenario)
+  : model_(model), sensors_(sensors), scenario_(scenario), scan_random_(scenario.seed * 7919 + 17)
+{
+  const std::string origin = "scenario '" + scenario_.name + "'";
+  auto fail = [&](const std::string& what) { throw ScenarioError(origin + ": " + what); };
+
+  // Tools, the robot and its program.
+  for (const std::string tool : { "spindle", "fluidjet_lance", "qa_head" })
+    if (model_.hasLink(tool))
+      tools_.push_back(tool);
+  mounted_tool_ = scenario_.robot.tool;
+  if (!mounted_tool_.empty() && std::find(tools_.begin(), tools_.end(), mounted_tool_) == tools_.end())
+    fail("robot.tool: the description has no tool '" + mounted_tool_ + "'");
+  robot_links_ = model_.subtreeLinks("track_carriage");
+  const cell_model::LinkPoses rest = model_.linkPoses({}, true);
+  Eigen::Isometry3d mount_T_tcp = Eigen::Isometry3d::Identity();
+  if (!mounted_tool_.empty())
+    mount_T_tcp = cell_model::relativePose(rest, mounted_tool_, mounted_tool_ + "_tcp");
+  try
+  {
+    program_ = std::make_shared<RobotProgram>(model_, "tool_mount", mount_T_tcp, scenario_.robot.program, scenario_.robot.loop);
+  }
+  catch (const ProgramError& e)
+  {
+    fail(std::string("robot.program: ") + e.what());
+  }
+  const SpeedRequest initial = scenario_.robot.require_speed_command
+                                   ? SpeedRequest{ SpeedRequest::Mode::ProtectiveStop, 1.0, 0.0 }
+                                   : SpeedRequest{};
+  controller_ = std::make_unique<RobotController>(program_, scenario_.robot.timing, initial);
+
+  // Doors.
+  for (const auto& joint : model_.movableJointNames())
+  {
+    if (joint.find("door") == std::string::npos)
+      continue;
+    Door door;
+    door.name = joint.substr(0, joint.size() - std::string("_joint").size());
+    door.open_position = model_.joint(joint).upper;
+    door.automatic = door.name.rfind("sliding", 0) == 0;
+    door.speed = door.automatic ? 0.5 : 1.0;
+    doors_.push_back(door);
+  }
+  auto findDoor = [&](const std::string& name) -> Door* {
+    for (auto& d : doors_)
+      if (d.name == name)
+        return &d;
+    return nullptr;
+  };
+  for (const auto& [name, position] : scenario_.doors)
+  {
+    Door* d = findDoor(name);
+    if (!d)
+      fail("cell.doors." + name + ": no such door");
+    d->position = d->target = std::min(position, d->open_position);
+  }
+  for (const auto& name : scenario_.open_doors)
+  {
+    Door* d = findDoor(name);
+    if (!d)
+      fail("cell.doors." + name + ": no such door");
+    d->position = d->target = d->open_position;
+  }
+  std::stable_sort(scenario_.door_actions.begin(), scenario_.door_actions.end(),
+                   [](const DoorAction& a, const DoorAction& b) { return a.at_s < b.at_s; });
+  for (const auto& action : scenario_.door_actions)
+    if (!findDoor(action.door))
+      fail("door_actions: no such door '" + action.door + "'");
+  estop_pressed_ = scenario_.emergency_stop_pressed;
+
+  // World and renderer.
+  world_ = std::make_unique<CellWorld>(model_, robot_links_);
+  world_->setMountedTool(mounted_tool_);
+  int max_w = 1, max_h = 1;
+  for (const auto& c : sensors_.cameras)
+  {
+    max_w = std::max(max_w, c.intrinsics.width);
+    max_h = std::max(max_h, c.intrinsics.height);
+  }
+  depth_render::DepthRenderer::Options options;
+  options.max_width = max_w;
+  options.max_height = max_h;
+  options.llvmpipe_threads = 0;  // render on the renderer's own thread: the simulator stays within one core
+  renderer_ = std::make_unique<depth_render::DepthRenderer>(options);
+  for (const auto& shape : model_.loadShapes(cell_model::GeometrySet::Collision))
+  {
+    const bool robot = std::find(robot_links_.begin(), robot_links_.end(), shape.link) != robot_links_.end() ||
+                       shape.link == mounted_tool_;
+    render_shapes_.push_back({ shape.link, renderer_->addMesh(shape.mesh), shape.origin, robot ? kLabelRobot : kLabelCell });
+  }
+
+  // Cameras.
+  const std::vector<std::string> wanted_cameras = scenario_.sensors.cameras;
+  std::size_t index = 0;
+  for (const auto& c : sensors_.cameras)
+  {
+    if (!wanted_cameras.empty() && std::find(wanted_cameras.begin(), wanted_cameras.end(), c.name) == wanted_cameras.end())
+      continue;
+    auto runtime = std::make_unique<CameraRuntime>();
+    runtime->config = c;
+    const std::string frame = c.name + "_depth_optical_frame";
+    if (!model_.hasLink(frame))
+      fail("camera '" + c.name + "' has no frame '" + frame + "' in the description");
+    runtime->calibrated_pose = rest.at(frame);
+    DepthNoiseConfig noise = scenario_.sensors.depth_noise;
+    noise.min_range_m = std::max(noise.min_range_m, c.min_range_m);
+    noise.max_range_m = std::min(noise.max_range_m, c.max_range_m);
+    runtime->noise = std::make_unique<DepthNoiseModel>(noise, c.intrinsics, scenario_.seed * 1000003 + index);
+    // Cameras are not synchronised: spread their frames over the period.
+    runtime->offset_ns = static_cast<std::int64_t>(index) * toNs(1.0 / c.rate_hz) / 4 + 1000000;
+    runtime->next_ns = runtime->offset_ns;
+    cameras_.push_back(std::move(runtime));
+    ++index;
+  }
+  for (const auto& name : wanted_cameras)
+    if (std::none_of(cameras_.begin(), cameras_.end(), [&](const auto& c) { return c->config.name == name; }))
+      fail("sensors.cameras: no camera '" + name + "' in config/sensors.yaml");
+
+  // Scanners.
+  index = 0;
+  for (const auto& s : sensors_.scanners)
+  {
+    const auto& wanted = scenario_.sensors.scanners;
+    if (!wanted.empty() && std::find(wanted.begin(), wanted.end(), s.name) == wanted.end())
+      continue;
+    if (!model_.hasLink(s.name + "_link"))
+      fail("scanner '" + s.name + "' has no frame '" + s.name + "_link' in the description");
+    scanner_poses_[s.name] = rest.at(s.name + "_link");
+    ScannerConfig config = s;
+    config.range_min_m = scenario_.sensors.scan_noise.range_min_m;
+    config.range_max_m = std::min(s.range_max_m, scenario_.sensors.scan_noise.range_max_m);
+    scanners_.push_back(config);
+    next_scan_ns_.push_back(static_cast<std::int64_t>(index) * 11000000 + 2000000);
+    ++index;
+  }
+  for (const auto& name : scenario_.sensors.scanners)
+    if (!scanner_poses_.count(name))
+      fail("sensors.scanners: no scanner '" + name + "' in config/sensors.yaml");
+
+  // Fault targets.
+  for (const auto& fault : scenario_.faults)
+  {
+    const bool camera = fault.type == FaultSpec::Type::CameraFreeze || fault.type == FaultSpec::Type::CameraSilent ||
+                        fault.type == FaultSpec::Type::CameraBlinded || fault.type == FaultSpec::Type::CameraDrift;
+    if (camera && std::none_of(sensors_.cameras.begin(), sensors_.cameras.end(), [&](const auto& c) { return c.name == fault.target; }))
+      fail("faults: no camera '" + fault.target + "'");
+    if (fault.type == FaultSpec::Type::ScannerSilent && !scanner_poses_.count(fault.target))
+      fail("faults: no scanner '" + fault.target + "'");
+  }
+
+  // People.
+  for (std::size_t i = 0; i < scenario_.people.size(); ++i)
+  {
+    const PersonSpec& spec = scenario_.people[i];
+    auto p = std::make_unique<PersonRuntime>();
+    p->spec = spec;
+    const human_model::Anthropometry body = spec.stature_m ? human_model::Anthropometry::fromStature(*spec.stature_m)
+                                                           : human_model::Anthropometry::fromPercentile(spec.sex, spec.percentile, spec.body_seed);
+    p->person = std::make_unique<human_model::Person>(body);
+    p->timeline = std::make_unique<PersonTimeline>(spec, *p->person);
+    p->world_index = world_->addPerson(spec.name, p->person->shapes());
+    for (const auto& shape : p->person->shapes())
+      p->meshes.push_back(renderer_->addMesh(shape.mesh));
+    people_.push_back(std::move(p));
+  }
+  instants_.resize(people_.size());
+
+  duration_ns_ = toNs(scenario_.duration_s);
+  updateScene();
+}
+
+CellSimulator::~CellSimulator() = default;
+
+double CellSimulator::nextEventTime() const
+{
+  std::int64_t next = std::min({ next_joint_ns_, next_io_ns_, next_people_ns_, duration_ns_ });
+  for (const auto& c : cameras_)
+    next = std::min(next, c->next_ns);
+  for (auto s : next_scan_ns_)
+    next = std::min(next, s);
+  return static_cast<double>(next) * 1e-9;
+}
+
+bool CellSimulator::faultActive(FaultSpec::Type type, const std::string& target, const FaultSpec** which) const
+{
+  const double t = time();
+  for (const auto& f : scenario_.faults)
+    if (f.type == type && f.target == target && f.activeAt(t))
+    {
+      if (which)
+        *which = &f;
+      return true;
+    }
+  return false;
+}
+
+std::vector<std::string> CellSimulator::activeFaults() const
+{
+  std::vector<std::string> out;
+  for (const auto& f : scenario_.faults)
+    if (f.activeAt(time()))
+      out.push_back(f.describe());
+  return out;
+}
+
+const Eigen::Isometry3d& CellSimulator::calibratedCameraPose(const std::string& camera) const
+{
+  for (const auto& c : cameras_)
+    if (c->config.name == camera)
+      return c->calibrated_pose;
+  throw std::out_of_range("no camera '" + camera + "'");
+}
+
+void CellSimulator::commandSpeed(const SpeedRequest& request)
+{
+  last_command_ns_ = now_ns_;
+  watchdog_stopped_ = false;
+  controller_->command(request, time());
+}
+
+bool CellSimulator::resetEmergencyStop() { return controller_->reset(time()); }
+
+bool CellSimulator::commandDoor(const std::string& door, bool open)
+{
+  for (auto& d : doors_)
+    if (d.name == door)
+    {
+      if (!d.automatic)
+        return false;
+      d.target = open ? d.open_position : 0.0;
+      return true;
+    }
+  return false;
+}
+
+void CellSimulator::setEmergencyStopButton(bool pressed) { estop_pressed_ = pressed; }
+
+cell_model::LinkPoses CellSimulator::linkPoses() const
+{
+  cell_model::JointPositions q;
+  const auto& axes = controller_->state().path.axes;
+  for (std::size_t i = 0; i < robotAxisNames().size(); ++i)
+    q[robotAxisNames()[i]] = axes[i];
+  for (const auto& d : doors_)
+    q[d.name + "_joint"] = d.position;
+  cell_model::LinkPoses poses = model_.linkPoses(q);
+  if (!mounted_tool_.empty())
+  {
+    // The tool hangs on the flange: its frame is the tool mount, and its TCP follows.
+    const Eigen::Isometry3d tool_T_tcp = cell_model::relativePose(poses, mounted_tool_, mounted_tool_ + "_tcp");
+    poses[mounted_tool_] = poses.at("tool_mount");
+    poses[mounted_tool_ + "_tcp"] = poses.at("tool_mount") * tool_T_tcp;
+  }
+  return poses;
+}
+
+void CellSimulator::updateScene()
+{
+  const double t = time();
+  const double dt = t - scene_time_;
+  controller_->step(t);
+  // Scenario door actions, then door motion.
+  for (; next_door_action_ < scenario_.door_actions.size() && scenario_.door_actions[next_door_action_].at_s <= t;
+       ++next_door_action_)
+  {
+    const DoorAction& action = scenario_.door_actions[next_door_action_];
+    for (auto& d : doors_)
+      if (d.name == action.door)
+        d.target = action.open ? d.open_position : 0.0;
+  }
+  for (auto& d : doors_)
+  {
+    const double step = d.speed * std::max(0.0, dt);
+    d.position += std::clamp(d.target - d.position, -step, step);
+  }
+  // Watchdog of the controller emulation on the speed commands.
+  if (scenario_.robot.require_speed_command && !watchdog_stopped_ && last_command_ns_ >= 0 &&
+      now_ns_ - last_command_ns_ > toNs(scenario_.robot.command_timeout_s))
+  {
+    controller_->command({ SpeedRequest::Mode::ProtectiveStop, 1.0, 0.0 }, t);
+    watchdog_stopped_ = true;
+  }
+  poses_ = linkPoses();
+  world_->setLinkPoses(poses_);
+  for (std::size_t i = 0; i < people_.size(); ++i)
+  {
+    instants_[i] = people_[i]->timeline->at(t);
+    world_->setPersonParts(people_[i]->world_index,
+                           instants_[i].present ? people_[i]->person->place(instants_[i].body) : std::vector<human_model::PlacedPart>{});
+  }
+  scene_time_ = t;
+}
+
+JointStateSample CellSimulator::jointSample() const
+{
+  JointStateSample s;
+  s.stamp_s = time();
+  s.names = robotAxisNames();
+  s.positions = controller_->state().path.axes;
+  for (const auto& d : doors_)
+  {
+    s.names.push_back(d.name + "_joint");
+    s.positions.push_back(d.position);
+  }
+  s.controller = controller_->state();
+  s.tool = mounted_tool_;
+  return s;
+}
+
+GroundTruthSample CellSimulator::groundTruth(bool with_skeletons) const
+{
+  GroundTruthSample g;
+  g.stamp_s = time();
+  g.min_distance_m = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < people_.size(); ++i)
+  {
+    PersonTruth p;
+    p.name = people_[i]->spec.name;
+    p.instant = instants_[i];
+    p.inside_cabin = p.instant.present && insideCabin(p.instant.body.position_xy);
+    if (p.instant.present)
+    {
+      p.distance = world_->personRobotDistance(people_[i]->world_index);
+      if (with_skeletons)
+        p.skeleton = people_[i]->person->skeleton(p.instant.body);
+    }
+    else
+      p.distance.distance_m = std::numeric_limits<double>::infinity();
+    if (p.distance.distance_m < g.min_distance_m)
+    {
+      g.min_distance_m = p.distance.distance_m;
+      g.closest_person = p.name;
+    }
+    g.people.push_back(std::move(p));
+  }
+  return g;
+}
+
+DepthFrame CellSimulator::renderCamera(CameraRuntime& camera)
+{
+  std::vector<depth_render::Instance> instances;
+  instances.reserve(render_shapes_.size() + 64);
+  for (const auto& shape : render_shapes_)
+    instances.push_back({ shape.mesh, poses_.at(shape.link) * shape.origin, shape.label });
+  for (std::size_t i = 0; i < people_.size(); ++i)
+  {
+    if (!instants_[i].present)
+      continue;
+    for (const auto& part : people_[i]->person->place(instants_[i].body))
+      instances.push_back({ people_[i]->meshes[part.shape], part.world_T_part,
+                            static_cast<std::uint16_t>(kLabelFirstPerson + i) });
+  }
+  Eigen::Isometry3d pose = camera.calibrated_pose;
+  const FaultSpec* drift = nullptr;
+  if (faultActive(FaultSpec::Type::CameraDrift, camera.config.name, &drift))
+    pose = pose * xyzRpy(drift->xyz, drift->rpy);
+  depth_render::PinholeCamera pinhole;
+  const auto& in = camera.config.intrinsics;
+  pinhole.width = in.width;
+  pinhole.height = in.height;
+  pinhole.fx = in.fx;
+  pinhole.fy = in.fy;
+  pinhole.cx = in.cx;
+  pinhole.cy = in.cy;
+  pinhole.near_m = 0.2;
+  pinhole.far_m = 8.0;
+  const double t0 = wallThreadSafeNow();
+  renderer_->render(pinhole, pose, instances, camera.render);
+  const double t1 = wallThreadSafeNow();
+  camera.noise->apply(camera.render.depth, camera.noisy);
+  profile_.render_s += t1 - t0;
+  profile_.noise_s += wallThreadSafeNow() - t1;
+  ++profile_.renders;
+  const FaultSpec* blinded = nullptr;
+  if (faultActive(FaultSpec::Type::CameraBlinded, camera.config.name, &blinded))
+    camera.noise->blind(camera.noisy, blinded->fraction);
+  DepthFrame frame;
+  frame.camera = camera.config.name;
+  frame.stamp_s = time();
+  if (scenario_.sensors.depth_float)
+    toMetresNaN32(camera.noisy, frame.image);
+  else
+    toMillimetres16(camera.noisy, frame.image);
+  frame.labels = camera.render.labels.clone();
+  frame.ideal_m = camera.render.depth.clone();
+  frame.true_pose = pose;
+  return frame;
+}
+
+StepOutputs CellSimulator::step()
+{
+  StepOutputs out;
+  if (finished_)
+  {
+    out.finished = true;
+    out.time_s = time();
+    return out;
+  }
+  now_ns_ = toNs(nextEventTime());
+  out.time_s = time();
+  const double scene_t0 = threadCpuSeconds();
+  updateScene();
+  profile_.scene_s += threadCpuSeconds() - scene_t0;
+  ++profile_.scene_updates;
+
+  if (now_ns_ >= next_joint_ns_)
+  {
+    next_joint_ns_ += kJointPeriod;
+    const FaultSpec* delay = nullptr;
+    if (!faultActive(FaultSpec::Type::JointStatesStop, ""))
+    {
+      JointStateSample sample = jointSample();
+      if (faultActive(FaultSpec::Type::JointStatesDelay, "", &delay))
+      {
+        delayed_release_.push_back(now_ns_ + toNs(delay->delay_s));
+        delayed_joint_states_.push_back(std::move(sample));
+      }
+      else if (delayed_joint_states_.empty())
+        out.joint_states.push_back(std::move(sample));
+      else  // keep the order: what is still delayed goes first
+      {
+        delayed_release_.push_back(now_ns_);
+        delayed_joint_states_.push_back(std::move(sample));
+      }
+    }
+    while (!delayed_joint_states_.empty() && delayed_release_.front() <= now_ns_)
+    {
+      out.joint_states.push_back(std::move(delayed_joint_states_.front()));
+      delayed_joint_states_.pop_front();
+      delayed_release_.pop_front();
+    }
+    const double gt_t0 = threadCpuSeconds();
+    out.distance_truth = groundTruth(false);
+    profile_.distance_s += threadCpuSeconds() - gt_t0;
+    ++profile_.distances;
+  }
+
+  for (auto& camera : cameras_)
+  {
+    if (now_ns_ < camera->next_ns)
+      continue;
+    camera->scheduleNext();
+    const std::string& name = camera->config.name;
+    if (faultActive(FaultSpec::Type::CameraSilent, name))
+      continue;
+    const FaultSpec* freeze = nullptr;
+    if (faultActive(FaultSpec::Type::CameraFreeze, name, &freeze))
+    {
+      if (freeze->rate_hz <= 0.0 && camera->last_frame)
+      {
+        DepthFrame repeat = *camera->last_frame;  // the same data with a new stamp
+        repeat.stamp_s = time();
+        out.depth_frames.push_back(std::move(repeat));
+        continue;
+      }
+      if (freeze->rate_hz > 0.0 && camera->last_emit_ns >= 0 &&
+          now_ns_ - camera->last_emit_ns < toNs(1.0 / freeze->rate_hz) - kJointPeriod / 2)
+        continue;  // the frame rate has dropped
+    }
+    DepthFrame frame = renderCamera(*camera);
+    camera->last_emit_ns = now_ns_;
+    camera->last_frame = frame;
+    out.depth_frames.push_back(std::move(frame));
+  }
+
+  for (std::size_t i = 0; i < scanners_.size(); ++i)
+  {
+    if (now_ns_ < next_scan_ns_[i])
+      continue;
+    const ScannerConfig& s = scanners_[i];
+    next_scan_ns_[i] += toNs(1.0 / s.rate_hz);
+    if (faultActive(FaultSpec::Type::ScannerSilent, s.name))
+      continue;
+    ScanFrame scan;
+    scan.scanner = s.name;
+    scan.stamp_s = time();
+    const double scan_t0 = threadCpuSeconds();
+    scan.ranges = world_->castScan(scanner_poses_.at(s.name), s.angle_min, s.angle_increment, s.beams(), s.range_max_m,
+                                   s.name + "_link");
+    ScanNoiseConfig noise = scenario_.sensors.scan_noise;
+    noise.range_min_m = s.range_min_m;
+    noise.range_max_m = s.range_max_m;
+    applyScanModel(noise, scan_random_, scan.ranges);
+    profile_.scan_s += threadCpuSeconds() - scan_t0;
+    ++profile_.scans;
+    out.scans.push_back(std::move(scan));
+  }
+
+  if (now_ns_ >= next_io_ns_)
+  {
+    next_io_ns_ += kIoPeriod;
+    CellIOSample io;
+    io.stamp_s = time();
+    for (const auto& d : doors_)
+    {
+      io.door_names.push_back(d.name);
+      io.door_positions.push_back(d.position);
+      io.door_closed.push_back(d.position <= 0.005);
+    }
+    io.tool_names = tools_;
+    for (const auto& tool : tools_)
+      io.tool_parked.push_back(tool != mounted_tool_);
+    io.mounted_tool = mounted_tool_;
+    io.emergency_stop_pressed = estop_pressed_;
+    out.cell_io = io;
+  }
+
+  if (now_ns_ >= next_people_ns_)
+  {
+    next_people_ns_ += kPeoplePeriod;
+    out.people_truth = groundTruth(true);
+  }
+
+  if (now_ns_ >= duration_ns_)
+  {
+    finished_ = true;
+    out.finished = true;
+  }
+  return out;
+}
+
+}  // namespace cell_sim

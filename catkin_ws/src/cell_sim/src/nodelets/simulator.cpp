@@ -1,0 +1,583 @@
+// Simulator: the cell simulator nodelet. Runs a scenario on its own thread, publishes /clock and
+// everything the real cell would (joint states, depth images, scans, cell I/O), the robot
+// controller's status, ground truth and its own status; takes speed commands, resets, door
+// commands and the emergency-stop button. Topics and parameters: README.md ("Simulator").
+#include <ros/ros.h>
+#include <nodelet/nodelet.h>
+#include <pluginlib/class_list_macros.hpp>
+
+#include <cell_msgs/CellIO.h>
+#include <cell_msgs/DoorCommand.h>
+#include <cell_msgs/HumanRobotDistance.h>
+#include <cell_msgs/PersonArray.h>
+#include <cell_msgs/RobotStatus.h>
+#include <cell_msgs/SimStatus.h>
+#include <cell_msgs/SpeedCommand.h>
+#include <geometry_msgs/TransformStamped.h>
+#include <rosgraph_msgs/Clock.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/Image.h>
+#include <sensor_msgs/JointState.h>
+#include <sensor_msgs/LaserScan.h>
+#include <std_msgs/Bool.h>
+#include <std_msgs/Header.h>
+#include <std_srvs/Trigger.h>
+#include <tf2_ros/static_transform_broadcaster.h>
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstring>
+#include <mutex>
+#include <thread>
+
+#include "cell_sim/cell_simulator.h"
+
+namespace cell_sim
+{
+namespace
+{
+
+geometry_msgs::Point point(const Eigen::Vector3d& p)
+{
+  geometry_msgs::Point out;
+  out.x = p.x();
+  out.y = p.y();
+  out.z = p.z();
+  return out;
+}
+
+uint8_t robotState(ControllerState::Mode mode)
+{
+  switch (mode)
+  {
+    case ControllerState::Mode::ProtectiveStop:
+      return cell_msgs::RobotStatus::STATE_PROTECTIVE_STOP;
+    case ControllerState::Mode::EmergencyStop:
+      return cell_msgs::RobotStatus::STATE_EMERGENCY_STOP;
+    case ControllerState::Mode::ProgramEnd:
+      return cell_msgs::RobotStatus::STATE_PROGRAM_END;
+    default:
+      return cell_msgs::RobotStatus::STATE_RUNNING;
+  }
+}
+
+const char* robotStateName(ControllerState::Mode mode)
+{
+  switch (mode)
+  {
+    case ControllerState::Mode::ProtectiveStop:
+      return "STZ";
+    case ControllerState::Mode::EmergencyStop:
+      return "SST";
+    case ControllerState::Mode::ProgramEnd:
+      return "END";
+    default:
+      return "RUN";
+  }
+}
+
+}  // namespace
+
+class Simulator : public nodelet::Nodelet
+{
+public:
+  ~Simulator() override
+  {
+    running_ = false;
+    acks_changed_.notify_all();
+    if (thread_.joinable())
+      thread_.join();
+  }
+
+private:
+  void onInit() override
+  {
+    ros::NodeHandle& nh = getNodeHandle();
+    ros::NodeHandle& pnh = getPrivateNodeHandle();
+    std::string scenario_file, sensors_file, description;
+    if (!pnh.getParam("scenario_file", scenario_file))
+      fail("parameter ~scenario_file is required");
+    if (!pnh.getParam("sensors_file", sensors_file))
+      fail("parameter ~sensors_file is required");
+    if (!nh.getParam("robot_description", description))
+      fail("parameter /robot_description is missing");
+    pnh.param("realtime", realtime_, true);
+    pnh.param("lockstep", lockstep_, false);
+    pnh.param("lockstep_timeout_s", lockstep_timeout_s_, 10.0);
+    pnh.param("exit_at_end", exit_at_end_, true);
+    pnh.param("clock_start_s", clock_start_s_, 1000.0);
+    pnh.param("status_period_s", status_period_s_, 1.0);
+    std::vector<std::string> ack_topics;
+    pnh.param("lockstep_ack_topics", ack_topics, ack_topics);
+    if (!(lockstep_timeout_s_ > 0.0))
+      fail("parameter ~lockstep_timeout_s must be > 0");
+    if (!(clock_start_s_ >= 1.0))
+      fail("parameter ~clock_start_s must be >= 1 (time 0 means 'latest' to TF)");
+    if (!(status_period_s_ > 0.0))
+      fail("parameter ~status_period_s must be > 0");
+
+    try
+    {
+      const auto model = cell_model::CellModel::fromString(description);
+      sim_ = std::make_unique<CellSimulator>(model, loadSensorsConfig(sensors_file), loadScenario(scenario_file));
+    }
+    catch (const std::exception& e)
+    {
+      fail(std::string("cannot start the simulator: ") + e.what());
+    }
+    bool use_sim_time = false;
+    ros::param::get("/use_sim_time", use_sim_time);
+    if (!use_sim_time)
+      NODELET_WARN("/use_sim_time is not set: other nodes will not follow the simulator's /clock");
+
+    // Publishers (never lazy: these are the cell's sensors).
+    clock_pub_ = nh.advertise<rosgraph_msgs::Clock>("/clock", 10);
+    joint_pub_ = nh.advertise<sensor_msgs::JointState>("joint_states", 50);
+    status_pub_ = nh.advertise<cell_msgs::RobotStatus>("robot/status", 50);
+    io_pub_ = nh.advertise<cell_msgs::CellIO>("cell/io", 10);
+    distance_truth_pub_ = nh.advertise<cell_msgs::HumanRobotDistance>("ground_truth/distance", 50);
+    people_truth_pub_ = nh.advertise<cell_msgs::PersonArray>("ground_truth/people", 10);
+    sim_status_pub_ = nh.advertise<cell_msgs::SimStatus>("sim/status", 10, true);
+    finished_pub_ = nh.advertise<std_msgs::Bool>("sim/finished", 1, true);
+    for (const auto& c : sim_->sensors().cameras)
+    {
+      CameraPubs pubs;
+      pubs.image = nh.advertise<sensor_msgs::Image>(c.name + "/depth/image_raw", 5);
+      pubs.info = nh.advertise<sensor_msgs::CameraInfo>(c.name + "/depth/camera_info", 5);
+      pubs.labels = nh.advertise<sensor_msgs::Image>("ground_truth/" + c.name + "/labels", 2);
+      pubs.ideal = nh.advertise<sensor_msgs::Image>("ground_truth/" + c.name + "/depth", 2);
+      camera_pubs_[c.name] = pubs;
+      camera_configs_[c.name] = c;
+    }
+    for (const auto& s : sim_->sensors().scanners)
+    {
+      scan_pubs_[s.name] = nh.advertise<sensor_msgs::LaserScan>(s.name + "/scan", 10);
+      scanner_configs_[s.name] = s;
+    }
+    {
+      std_msgs::Bool not_yet;
+      finished_pub_.publish(not_yet);
+    }
+    publishToolFrames();
+
+    speed_sub_ = nh.subscribe("safety/speed_command", 10, &Simulator::onSpeedCommand, this);
+    door_sub_ = nh.subscribe("cell/door_command", 10, &Simulator::onDoorCommand, this);
+    estop_sub_ = nh.subscribe("cell/emergency_stop_button", 10, &Simulator::onEmergencyButton, this);
+    reset_srv_ = nh.advertiseService("robot/reset", &Simulator::onReset, this);
+    for (const auto& topic : ack_topics)
+    {
+      acks_[topic] = -1.0;
+      ack_subs_.push_back(nh.subscribe<std_msgs::Header>(topic, 10, [this, topic](const std_msgs::HeaderConstPtr& m) {
+        std::lock_guard<std::mutex> lock(ack_mutex_);
+        acks_[topic] = m->stamp.toSec();
+        acks_changed_.notify_all();
+      }));
+    }
+
+    NODELET_INFO("simulator: scenario '%s' (%.1f s), %zu cameras, %zu scanners, %zu people, %s%s",
+                 sim_->scenario().name.c_str(), sim_->scenario().duration_s, camera_pubs_.size(), scan_pubs_.size(),
+                 sim_->scenario().people.size(), lockstep_ ? "lockstep" : (realtime_ ? "real time" : "as fast as possible"),
+                 sim_->scenario().robot.require_speed_command ? ", waiting for speed commands" : "");
+    running_ = true;
+    thread_ = std::thread(&Simulator::run, this);
+  }
+
+  [[noreturn]] void fail(const std::string& why)
+  {
+    NODELET_FATAL("%s", why.c_str());
+    throw std::runtime_error(why);
+  }
+
+  ros::Time stamp(double t) const { return ros::Time(clock_start_s_ + t); }
+  double simTime(const ros::Time& t) const { return t.toSec() - clock_start_s_; }
+
+  void publishToolFrames()
+  {
+    std::vector<geometry_msgs::TransformStamped> frames;
+    const std::string mounted = sim_->scenario().robot.tool;
+    for (const std::string tool : { "spindle", "fluidjet_lance", "qa_head" })
+    {
+      geometry_msgs::TransformStamped t;
+      t.header.stamp = stamp(0.0);
+      t.header.frame_id = tool == mounted ? "tool_mount" : "depot_slot_" + tool;
+      t.child_frame_id = tool;
+      t.transform.rotation.w = 1.0;
+      frames.push_back(t);
+    }
+    static_broadcaster_.sendTransform(frames);
+  }
+
+  void onSpeedCommand(const cell_msgs::SpeedCommandConstPtr& msg)
+  {
+    SpeedRequest r;
+    r.mode = msg->mode == cell_msgs::SpeedCommand::MODE_EMERGENCY_STOP  ? SpeedRequest::Mode::EmergencyStop
+             : msg->mode == cell_msgs::SpeedCommand::MODE_PROTECTIVE_STOP ? SpeedRequest::Mode::ProtectiveStop
+                                                                            : SpeedRequest::Mode::Run;
+    if (msg->mode > cell_msgs::SpeedCommand::MODE_EMERGENCY_STOP || !(msg->scaling >= 0.0 && msg->scaling <= 1.0) ||
+        (msg->speed_limit_active && !(msg->speed_limit_mm_s > 0.0)))
+    {
+      // A malformed command is treated as a protective stop, never as "go".
+      NODELET_ERROR_THROTTLE(1.0, "malformed speed command (mode %u, scaling %f, limit %f): protective stop",
+                             msg->mode, msg->scaling, msg->speed_limit_mm_s);
+      r = SpeedRequest{ SpeedRequest::Mode::ProtectiveStop, 1.0, 0.0 };
+    }
+    else
+    {
+      r.scaling = msg->scaling;
+      r.speed_limit_mm_s = msg->speed_limit_active ? msg->speed_limit_mm_s : 0.0;
+    }
+    std::lock_guard<std::mutex> lock(sim_mutex_);
+    sim_->commandSpeed(r);
+  }
+
+  bool onReset(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res)
+  {
+    std::lock_guard<std::mutex> lock(sim_mutex_);
+    res.success = sim_->resetEmergencyStop();
+    res.message = res.success ? "emergency stop reset: motors on, waiting for a run command"
+                              : "not reset: no latched emergency stop, or the robot is still moving";
+    return true;
+  }
+
+  void onDoorCommand(const cell_msgs::DoorCommandConstPtr& msg)
+  {
+    std::lock_guard<std::mutex> lock(sim_mutex_);
+    if (!sim_->commandDoor(msg->door, msg->open))
+      NODELET_WARN_THROTTLE(1.0, "door command refused: '%s' is not an automatic door", msg->door.c_str());
+  }
+
+  void onEmergencyButton(const std_msgs::BoolConstPtr& msg)
+  {
+    std::lock_guard<std::mutex> lock(sim_mutex_);
+    sim_->setEmergencyStopButton(msg->data);
+  }
+
+  void run()
+  {
+    using Clock = std::chrono::steady_clock;
+    const auto wall_start = Clock::now();
+    auto last_status = wall_start;
+    double last_status_sim = 0.0;
+    double rtf = 0.0;
+    while (running_ && ros::ok())
+    {
+      StepOutputs out;
+      double t = 0.0;
+      {
+        std::lock_guard<std::mutex> lock(sim_mutex_);
+        t = sim_->nextEventTime();
+      }
+      if (realtime_ && !lockstep_)
+      {
+        // Real time when the CPU keeps up; when it does not, every frame is still produced and
+        // simulated time runs slower (the real-time factor says by how much).
+        const auto due = wall_start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(t));
+        if (due > Clock::now())
+          std::this_thread::sleep_until(due);
+      }
+      rosgraph_msgs::ClockPtr clock(new rosgraph_msgs::Clock);
+      clock->clock = stamp(t);
+      clock_pub_.publish(clock);
+      {
+        std::lock_guard<std::mutex> lock(sim_mutex_);
+        out = sim_->step();
+      }
+      publish(out);
+
+      const auto now = Clock::now();
+      const double wall = std::chrono::duration<double>(now - last_status).count();
+      if (wall >= status_period_s_ || out.finished)
+      {
+        rtf = wall > 0.0 ? (out.time_s - last_status_sim) / wall : rtf;
+        last_status = now;
+        last_status_sim = out.time_s;
+        publishStatus(out, rtf);
+      }
+      if (lockstep_ && (!out.depth_frames.empty() || !out.scans.empty()))
+        waitForAcks(out.time_s);
+      if (out.finished)
+      {
+        const double total = std::chrono::duration<double>(Clock::now() - wall_start).count();
+        NODELET_INFO("simulator: scenario '%s' finished at t = %.2f s after %.2f s wall (real-time factor %.2f)",
+                     sim_->scenario().name.c_str(), out.time_s, total, total > 0 ? out.time_s / total : 0.0);
+        std_msgs::BoolPtr done(new std_msgs::Bool);
+        done->data = true;
+        finished_pub_.publish(done);
+        if (exit_at_end_)
+        {
+          ros::WallDuration(0.5).sleep();  // let the last messages and the latched flag go out
+          ros::requestShutdown();
+        }
+        break;
+      }
+    }
+  }
+
+  void waitForAcks(double t)
+  {
+    if (acks_.empty())
+      return;
+    std::unique_lock<std::mutex> lock(ack_mutex_);
+    const double wanted = stamp(t).toSec() - 1e-9;
+    const bool ok = acks_changed_.wait_for(lock, std::chrono::duration<double>(lockstep_timeout_s_), [&] {
+      if (!running_)
+        return true;
+      for (const auto& a : acks_)
+        if (a.second < wanted)
+          return false;
+      return true;
+    });
+    if (!ok)
+      NODELET_WARN_THROTTLE(5.0, "lockstep: no acknowledgement of t = %.3f within %.1f s; going on", t, lockstep_timeout_s_);
+  }
+
+  void publish(const StepOutputs& out)
+  {
+    for (const auto& js : out.joint_states)
+    {
+      sensor_msgs::JointStatePtr msg(new sensor_msgs::JointState);
+      msg->header.stamp = stamp(js.stamp_s);
+      msg->name = js.names;
+      msg->position = js.positions;
+      joint_pub_.publish(msg);
+
+      cell_msgs::RobotStatusPtr status(new cell_msgs::RobotStatus);
+      status->header.stamp = msg->header.stamp;
+      const ControllerState& c = js.controller;
+      status->state = robotState(c.mode);
+      status->tcp_speed_mm_s = c.tcp_speed_mm_s;
+      status->target_speed_mm_s = c.target_speed_mm_s;
+      status->programmed_speed_mm_s = c.programmed_speed_mm_s;
+      {
+        std::lock_guard<std::mutex> lock(sim_mutex_);
+        status->scaling = sim_->controller().effectiveRequest().scaling;
+        status->speed_limit_mm_s = sim_->controller().effectiveRequest().speed_limit_mm_s;
+      }
+      status->motors_on = c.motors_on;
+      status->brakes_engaged = c.brakes_engaged;
+      status->tool = js.tool;
+      status->segment = static_cast<uint32_t>(c.path.segment);
+      status->path_position_m = c.path.distance_m;
+      status_pub_.publish(status);
+      last_robot_ = c;
+    }
+    for (const auto& frame : out.depth_frames)
+      publishDepth(frame);
+    for (const auto& scan : out.scans)
+      publishScan(scan);
+    if (out.cell_io)
+    {
+      cell_msgs::CellIOPtr io(new cell_msgs::CellIO);
+      const auto& s = *out.cell_io;
+      io->header.stamp = stamp(s.stamp_s);
+      io->door_names = s.door_names;
+      io->door_positions = s.door_positions;
+      io->door_closed.assign(s.door_closed.begin(), s.door_closed.end());
+      io->tool_names = s.tool_names;
+      io->tool_parked.assign(s.tool_parked.begin(), s.tool_parked.end());
+      io->mounted_tool = s.mounted_tool;
+      io->spindle_running = s.spindle_running;
+      io->emergency_stop_pressed = s.emergency_stop_pressed;
+      io_pub_.publish(io);
+      last_io_ = s;
+    }
+    if (out.distance_truth)
+      publishDistanceTruth(*out.distance_truth);
+    if (out.people_truth)
+      publishPeopleTruth(*out.people_truth);
+  }
+
+  void publishDepth(const DepthFrame& frame)
+  {
+    const auto& pubs = camera_pubs_.at(frame.camera);
+    const auto& config = camera_configs_.at(frame.camera);
+    const ros::Time t = stamp(frame.stamp_s);
+    const std::string optical = frame.camera + "_depth_optical_frame";
+
+    sensor_msgs::ImagePtr image(new sensor_msgs::Image);
+    fillImage(*image, frame.image, frame.image.type() == CV_16UC1 ? "16UC1" : "32FC1", t, optical);
+    sensor_msgs::CameraInfoPtr info(new sensor_msgs::CameraInfo);
+    info->header = image->header;
+    info->width = static_cast<uint32_t>(config.intrinsics.width);
+    info->height = static_cast<uint32_t>(config.intrinsics.height);
+    info->distortion_model = "plumb_bob";
+    info->D.assign(5, 0.0);
+    info->K = { config.intrinsics.fx, 0, config.intrinsics.cx, 0, config.intrinsics.fy, config.intrinsics.cy, 0, 0, 1 };
+    info->R = { 1, 0, 0, 0, 1, 0, 0, 0, 1 };
+    info->P = { config.intrinsics.fx, 0, config.intrinsics.cx, 0, 0, config.intrinsics.fy, config.intrinsics.cy, 0, 0, 0, 1, 0 };
+    pubs.info.publish(info);
+    pubs.image.publish(image);
+    // Ground-truth images are for evaluation only: made when someone listens.
+    if (pubs.labels.getNumSubscribers() > 0)
+    {
+      sensor_msgs::ImagePtr labels(new sensor_msgs::Image);
+      fillImage(*labels, frame.labels, "16UC1", t, optical);
+      pubs.labels.publish(labels);
+    }
+    if (pubs.ideal.getNumSubscribers() > 0)
+    {
+      sensor_msgs::ImagePtr ideal(new sensor_msgs::Image);
+      fillImage(*ideal, frame.ideal_m, "32FC1", t, optical);
+      pubs.ideal.publish(ideal);
+    }
+  }
+
+  static void fillImage(sensor_msgs::Image& msg, const cv::Mat& m, const char* encoding, const ros::Time& t,
+                        const std::string& frame)
+  {
+    msg.header.stamp = t;
+    msg.header.frame_id = frame;
+    msg.height = static_cast<uint32_t>(m.rows);
+    msg.width = static_cast<uint32_t>(m.cols);
+    msg.encoding = encoding;
+    msg.is_bigendian = 0;
+    msg.step = static_cast<uint32_t>(m.cols * m.elemSize());
+    msg.data.resize(static_cast<std::size_t>(msg.step) * msg.height);
+    for (int r = 0; r < m.rows; ++r)
+      std::memcpy(&msg.data[static_cast<std::size_t>(r) * msg.step], m.ptr(r), msg.step);
+  }
+
+  void publishScan(const ScanFrame& scan)
+  {
+    const auto& config = scanner_configs_.at(scan.scanner);
+    sensor_msgs::LaserScanPtr msg(new sensor_msgs::LaserScan);
+    msg->header.stamp = stamp(scan.stamp_s);
+    msg->header.frame_id = scan.scanner + "_link";
+    msg->angle_min = static_cast<float>(config.angle_min);
+    msg->angle_max = static_cast<float>(config.angle_min + config.angle_increment * (scan.ranges.size() - 1));
+    msg->angle_increment = static_cast<float>(config.angle_increment);
+    msg->scan_time = static_cast<float>(1.0 / config.rate_hz);
+    msg->time_increment = 0.0f;  // the simulated sweep is instantaneous
+    msg->range_min = static_cast<float>(config.range_min_m);
+    msg->range_max = static_cast<float>(config.range_max_m);
+    msg->ranges = scan.ranges;
+    scan_pubs_.at(scan.scanner).publish(msg);
+  }
+
+  void publishDistanceTruth(const GroundTruthSample& g)
+  {
+    cell_msgs::HumanRobotDistancePtr msg(new cell_msgs::HumanRobotDistance);
+    msg->header.stamp = stamp(g.stamp_s);
+    msg->header.frame_id = "cell";
+    msg->min_distance_m = g.min_distance_m;
+    msg->closest_person = g.closest_person;
+    for (const auto& p : g.people)
+    {
+      cell_msgs::PersonDistance d;
+      d.person = p.name;
+      d.distance_m = p.distance.distance_m;
+      d.robot_point = point(p.distance.robot_point);
+      d.person_point = point(p.distance.person_point);
+      d.robot_link = p.distance.robot_link;
+      d.person_part = p.distance.person_part;
+      msg->people.push_back(d);
+    }
+    distance_truth_pub_.publish(msg);
+    last_truth_ = g;
+  }
+
+  void publishPeopleTruth(const GroundTruthSample& g)
+  {
+    cell_msgs::PersonArrayPtr msg(new cell_msgs::PersonArray);
+    msg->header.stamp = stamp(g.stamp_s);
+    msg->header.frame_id = "cell";
+    for (const auto& p : g.people)
+    {
+      cell_msgs::PersonState s;
+      s.name = p.name;
+      s.position = point(Eigen::Vector3d(p.instant.body.position_xy.x(), p.instant.body.position_xy.y(), 0.0));
+      s.heading_rad = p.instant.body.heading_rad;
+      s.inside_cabin = p.inside_cabin;
+      s.activity = p.instant.activity;
+      if (p.instant.present)
+        for (std::size_t j = 0; j < p.skeleton.size(); ++j)
+        {
+          s.joint_names.push_back(human_model::jointName(static_cast<human_model::Joint>(j)));
+          s.joints.push_back(point(p.skeleton[j]));
+          s.joint_confidences.push_back(1.0);
+        }
+      s.left_hand = p.instant.body.left_hand == human_model::HandState::Open ? cell_msgs::PersonState::HAND_OPEN
+                                                                              : cell_msgs::PersonState::HAND_CLOSED;
+      s.right_hand = p.instant.body.right_hand == human_model::HandState::Open ? cell_msgs::PersonState::HAND_OPEN
+                                                                                : cell_msgs::PersonState::HAND_CLOSED;
+      s.left_hand_confidence = s.right_hand_confidence = 1.0;
+      msg->people.push_back(s);
+    }
+    people_truth_pub_.publish(msg);
+  }
+
+  void publishStatus(const StepOutputs& out, double rtf)
+  {
+    std::vector<std::string> faults;
+    {
+      std::lock_guard<std::mutex> lock(sim_mutex_);
+      faults = sim_->activeFaults();
+    }
+    cell_msgs::SimStatusPtr status(new cell_msgs::SimStatus);
+    status->header.stamp = stamp(out.time_s);
+    status->scenario = sim_->scenario().name;
+    status->sim_time_s = out.time_s;
+    status->duration_s = sim_->scenario().duration_s;
+    status->real_time_factor = rtf;
+    status->lockstep = lockstep_;
+    status->finished = out.finished;
+    status->active_faults = faults;
+    sim_status_pub_.publish(status);
+
+    // The one-line status for a person watching the run.
+    std::string doors;
+    for (std::size_t i = 0; i < last_io_.door_names.size(); ++i)
+      doors += std::string(doors.empty() ? "" : " ") + last_io_.door_names[i] + "=" + (last_io_.door_closed[i] ? "closed" : "open");
+    int inside = 0;
+    for (const auto& p : last_truth_.people)
+      inside += p.inside_cabin ? 1 : 0;
+    std::string faults_text;
+    for (const auto& f : faults)
+      faults_text += (faults_text.empty() ? "" : ",") + f;
+    char line[768];
+    std::snprintf(line, sizeof(line),
+                  "[sim %6.1f/%.0f s rtf %.2f] robot %s %5.1f mm/s%s | %s | people inside %d, true d_min %s%s | faults %s",
+                  out.time_s, sim_->scenario().duration_s, rtf, robotStateName(last_robot_.mode), last_robot_.tcp_speed_mm_s,
+                  last_robot_.motors_on ? "" : " (motors off)", doors.c_str(), inside,
+                  std::isfinite(last_truth_.min_distance_m) ? (std::to_string(last_truth_.min_distance_m).substr(0, 5) + " m").c_str() : "-",
+                  last_truth_.closest_person.empty() ? "" : (" (" + last_truth_.closest_person + ")").c_str(),
+                  faults_text.empty() ? "none" : faults_text.c_str());
+    NODELET_INFO("%s", line);
+  }
+
+  struct CameraPubs
+  {
+    ros::Publisher image, info, labels, ideal;
+  };
+
+  std::unique_ptr<CellSimulator> sim_;
+  std::mutex sim_mutex_;
+  std::thread thread_;
+  std::atomic<bool> running_{ false };
+  bool realtime_ = true, lockstep_ = false, exit_at_end_ = true;
+  double lockstep_timeout_s_ = 10.0, clock_start_s_ = 1000.0, status_period_s_ = 1.0;
+
+  ros::Publisher clock_pub_, joint_pub_, status_pub_, io_pub_, distance_truth_pub_, people_truth_pub_, sim_status_pub_,
+      finished_pub_;
+  std::map<std::string, CameraPubs> camera_pubs_;
+  std::map<std::string, CameraConfig> camera_configs_;
+  std::map<std::string, ros::Publisher> scan_pubs_;
+  std::map<std::string, ScannerConfig> scanner_configs_;
+  ros::Subscriber speed_sub_, door_sub_, estop_sub_;
+  ros::ServiceServer reset_srv_;
+  std::vector<ros::Subscriber> ack_subs_;
+  std::map<std::string, double> acks_;
+  std::mutex ack_mutex_;
+  std::condition_variable acks_changed_;
+  tf2_ros::StaticTransformBroadcaster static_broadcaster_;
+
+  // Last values, for the status line (touched by the simulation thread only).
+  ControllerState last_robot_;
+  CellIOSample last_io_;
+  GroundTruthSample last_truth_;
+};
+
+}  // namespace cell_sim
+
+PLUGINLIB_EXPORT_CLASS(cell_sim::Simulator, nodelet::Nodelet)
