@@ -6,7 +6,7 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 
 find_package(catkin REQUIRED)
 if(CATKIN_ENABLE_TESTING)
-  find_package(catkin REQUIRED COMPONENTS cell_model roscpp roslaunch rostest sensor_msgs tf2_ros)
+  find_package(catkin REQUIRED COMPONENTS cell_model message_filters roscpp roslaunch rostest sensor_msgs tf2_ros)
   find_package(yaml-cpp REQUIRED)
 endif()
 
@@ -43,4 +43,7 @@ if(CATKIN_ENABLE_TESTING)
   # Graph tests.
   add_rostest_gtest(test_tf_reaches_every_link test/tf_reaches_every_link.test test/nodes/tf_reaches_every_link.cpp)
   target_link_libraries(test_tf_reaches_every_link ${catkin_LIBRARIES})
+  add_rostest_gtest(test_point_cloud_on_geometry test/point_cloud_xyz.test test/nodes/point_cloud_on_geometry.cpp)
+  target_link_libraries(test_point_cloud_on_geometry ${catkin_LIBRARIES})
+  add_rostest(test/sim_rates.test)
 endif()

@@ -16,11 +16,13 @@
   <exec_depend>nodelet</exec_depend>
   <exec_depend>rviz</exec_depend>
   <exec_depend>cell_sim</exec_depend>
+  <exec_depend>depth_image_proc</exec_depend>
   <test_depend>cell_model</test_depend>
   <test_depend>rostest</test_depend>
   <test_depend>roslaunch</test_depend>
   <test_depend>roscpp</test_depend>
   <test_depend>tf2_ros</test_depend>
   <test_depend>sensor_msgs</test_depend>
+  <test_depend>message_filters</test_depend>
   <test_depend>yaml-cpp</test_depend>
 </package>

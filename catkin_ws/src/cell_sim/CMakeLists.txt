@@ -51,6 +51,8 @@ install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_
 install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
-  catkin_add_gtest(test_robot_controller test/test_robot_controller.cpp)
-  target_link_libraries(test_robot_controller cell_sim_core gtest_main)
+  foreach(t test_robot_controller test_sensor_models test_scenario test_cell_simulator)
+    catkin_add_gtest(${t} test/${t}.cpp)
+    target_link_libraries(${t} cell_sim_core gtest_main)
+  endforeach()
 endif()

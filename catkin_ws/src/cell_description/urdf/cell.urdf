@@ -144,7 +144,7 @@
   <joint name="sliding_door_left_joint" type="prismatic">
     <parent link="cell"/>
     <child link="sliding_door_left"/>
-    <origin xyz="-2.58 0 0" rpy="0 0 0"/>
+    <origin xyz="-2.565 0 0" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
     <limit lower="0" upper="1.2" velocity="0.5" effort="200"/>
   </joint>
@@ -163,7 +163,7 @@
   <joint name="sliding_door_right_joint" type="prismatic">
     <parent link="cell"/>
     <child link="sliding_door_right"/>
-    <origin xyz="2.58 0 0" rpy="0 0 0"/>
+    <origin xyz="2.565 0 0" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
     <limit lower="0" upper="1.2" velocity="0.5" effort="200"/>
   </joint>

@@ -354,14 +354,16 @@ def baseplate(d):  # rigid baseplate under the cell (#1), top face at z = 0
 
 def sliding_door(d):  # frame at the opening's lower back edge; the panel spans +y
     width = SLIDING_DOOR_Y[1] - SLIDING_DOOR_Y[0]
-    m = box((0.03, width + 0.04, DOOR_HEIGHT), center=(0, width / 2, DOOR_HEIGHT / 2))
+    # Flush against the wall's outer face and overlapping the opening by 10 cm on each side, so
+    # that a closed door seals it (no ray gets through).
+    m = box((0.03, width + 0.2, DOOR_HEIGHT + 0.05), center=(0, width / 2, (DOOR_HEIGHT + 0.05) / 2))
     m.add(box((0.05, 0.03, 0.3), center=(0.02, width - 0.05, 1.05)))  # handle
     return m
 
 
 def hinged_door(d):  # frame on the hinge axis; the panel spans +x when closed
     width = HINGED_DOOR_X[1] - HINGED_DOOR_X[0]
-    m = box((width - 0.01, 0.03, DOOR_HEIGHT - 0.01), center=(width / 2, 0, DOOR_HEIGHT / 2))
+    m = box((width, 0.03, DOOR_HEIGHT), center=(width / 2, 0, DOOR_HEIGHT / 2))  # no gap: a closed door seals
     m.add(box((0.03, 0.05, 0.25), center=(width - 0.08, 0.03, 1.05)))  # handle
     return m
 
@@ -537,7 +539,7 @@ def generate(out_dir):
 
     # Doors. Sliding doors: prismatic along -y (they open towards the back, outside the wall).
     emit("cell/sliding_door.stl", sliding_door(COLLISION), "sliding_door")
-    for side, x in (("left", -CABIN_X - WALL - 0.03), ("right", CABIN_X + WALL + 0.03)):
+    for side, x in (("left", -CABIN_X - WALL - 0.015), ("right", CABIN_X + WALL + 0.015)):
         name = "sliding_door_%s" % side
         u.link(name, "cell/sliding_door.stl", "cell/sliding_door.stl", "door_glass",
                comment="Automatic sliding door in the %s side wall: position 0 closed, 1.2 m open" % side)

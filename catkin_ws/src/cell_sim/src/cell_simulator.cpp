@@ -659,4 +659,12 @@ StepOutputs CellSimulator::step()
   return out;
 }
 
+std::vector<StepOutputs> CellSimulator::stepsUntilEnd()
+{
+  std::vector<StepOutputs> all;
+  while (!finished_)
+    all.push_back(step());
+  return all;
+}
+
 }  // namespace cell_sim

@@ -147,6 +147,8 @@ public:
   double nextEventTime() const;
   /// Processes every event due at nextEventTime().
   StepOutputs step();
+  /// Steps to the end of the scenario (as fast as possible) and returns every step's outputs.
+  std::vector<StepOutputs> stepsUntilEnd();
   double time() const { return static_cast<double>(now_ns_) * 1e-9; }
   bool finished() const { return finished_; }
 

@@ -1,0 +1,183 @@
+// Kinect V2 and scanner models: noise statistics against the model, invalid pixels, encodings.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "cell_sim/sensor_models.h"
+
+using namespace cell_sim;
+
+namespace
+{
+
+const CameraIntrinsics kKinect{ 512, 424, 365.456, 365.456, 254.878, 205.395 };
+
+cv::Mat plane(float z) { return cv::Mat(424, 512, CV_32FC1, cv::Scalar(z)); }
+
+}  // namespace
+
+TEST(FastRandom, NormalSamplesHaveUnitSpreadAndAreRepeatable)
+{
+  FastRandom a(42), b(42), c(43);
+  double sum = 0, sum2 = 0;
+  const int n = 200000;
+  bool differs = false;
+  for (int i = 0; i < n; ++i)
+  {
+    const double x = a.normal();
+    EXPECT_EQ(x, b.normal());
+    differs |= x != c.normal();
+    sum += x;
+    sum2 += x * x;
+  }
+  EXPECT_TRUE(differs);
+  EXPECT_NEAR(sum / n, 0.0, 0.01);
+  EXPECT_NEAR(std::sqrt(sum2 / n), 1.0, 0.01);
+}
+
+TEST(KinectModel, AxialSigmaIsTheFankhauserModel)
+{
+  EXPECT_NEAR(kinectAxialSigma(1.0, 0.0), 1.3e-3, 1e-9);
+  EXPECT_NEAR(kinectAxialSigma(2.0, 0.0), 1.7e-3, 1e-9);
+  EXPECT_NEAR(kinectAxialSigma(4.5, 0.0), 5.325e-3, 1e-9);
+  EXPECT_GT(kinectAxialSigma(2.0, 1.2), kinectAxialSigma(2.0, 0.3));
+}
+
+TEST(KinectModel, NoiseMeanAndSigmaAt1To4MetresMatchTheModel)
+{
+  for (const float z : { 1.0f, 2.0f, 4.0f })
+  {
+    DepthNoiseModel model(DepthNoiseConfig(), kKinect, 7);
+    cv::Mat out;
+    double sum = 0, sum2 = 0;
+    int n = 0;
+    for (int frame = 0; frame < 3; ++frame)
+    {
+      model.apply(plane(z), out);
+      // The centre of the image, where a fronto-parallel plane is seen at near-normal incidence.
+      for (int v = 162; v < 262; ++v)
+        for (int u = 206; u < 306; ++u)
+        {
+          const float d = out.at<float>(v, u);
+          ASSERT_GT(d, 0.0f);
+          sum += d - z;
+          sum2 += (d - z) * (d - z);
+          ++n;
+        }
+    }
+    const double mean = sum / n, sigma = std::sqrt(sum2 / n - mean * mean);
+    const double expected = kinectAxialSigma(z, 0.0);
+    EXPECT_LT(std::abs(mean), 0.2 * expected) << "z = " << z;
+    EXPECT_NEAR(sigma, expected, 0.2 * expected) << "z = " << z;
+  }
+}
+
+TEST(KinectModel, OutOfRangeFlyingPixelsAndGrazingSurfacesAreInvalid)
+{
+  DepthNoiseModel model(DepthNoiseConfig(), kKinect, 1);
+  cv::Mat out;
+  model.apply(plane(0.3f), out);
+  EXPECT_EQ(cv::countNonZero(out), 0) << "closer than 0.5 m";
+  model.apply(plane(5.0f), out);
+  EXPECT_EQ(cv::countNonZero(out), 0) << "farther than 4.5 m";
+  model.apply(plane(0.0f), out);
+  EXPECT_EQ(cv::countNonZero(out), 0) << "no surface";
+
+  // A step from 1.5 m to 3 m at column 256: the pixels at the step come out invalid (flying
+  // pixels), the rest is valid.
+  cv::Mat step = plane(1.5f);
+  step.colRange(256, 512).setTo(3.0f);
+  DepthNoiseConfig no_lateral;
+  no_lateral.lateral_noise_px = 0.0;
+  DepthNoiseModel sharp(no_lateral, kKinect, 2);
+  sharp.apply(step, out);
+  for (int v = 10; v < 414; v += 50)
+  {
+    EXPECT_EQ(out.at<float>(v, 255), 0.0f);
+    EXPECT_EQ(out.at<float>(v, 256), 0.0f);
+    EXPECT_GT(out.at<float>(v, 250), 0.0f);
+    EXPECT_GT(out.at<float>(v, 262), 0.0f);
+  }
+  // With lateral noise the invalid band around the step gets ragged, but stays near it.
+  model.apply(step, out);
+  int invalid_far = 0;
+  for (int v = 0; v < 424; ++v)
+    for (int u = 0; u < 512; ++u)
+      if (out.at<float>(v, u) == 0.0f && std::abs(u - 256) > 8 && u > 1 && u < 510 && v > 1 && v < 422)
+        ++invalid_far;
+  EXPECT_EQ(invalid_far, 0);
+
+  // A plane seen at 85 degrees of incidence: z grows steeply along u.
+  cv::Mat grazing(424, 512, CV_32FC1);
+  for (int v = 0; v < 424; ++v)
+    for (int u = 0; u < 512; ++u)
+    {
+      // plane through (0,0,2) tilted about the y axis so that dz/dx = tan(85 deg): z = 2 + x tan(a)
+      // with x = (u - cx)/fx * z  =>  z = 2 / (1 - (u - cx)/fx * tan(a))
+      const double k = (u - kKinect.cx) / kKinect.fx * std::tan(85.0 * M_PI / 180.0);
+      grazing.at<float>(v, u) = k < 0.7 ? static_cast<float>(2.0 / (1.0 - k)) : 0.0f;
+    }
+  DepthNoiseModel g(no_lateral, kKinect, 3);
+  g.apply(grazing, out);
+  EXPECT_EQ(out.at<float>(212, 254), 0.0f) << "85 deg incidence is beyond 80 deg";
+}
+
+TEST(KinectModel, BlindingInvalidatesTheGivenFraction)
+{
+  DepthNoiseModel model(DepthNoiseConfig(), kKinect, 5);
+  cv::Mat depth = plane(2.0f);
+  model.blind(depth, 0.4);
+  const double invalid = 1.0 - static_cast<double>(cv::countNonZero(depth)) / depth.total();
+  EXPECT_NEAR(invalid, 0.4, 0.01);
+}
+
+TEST(KinectModel, Rep118Encodings)
+{
+  cv::Mat depth = (cv::Mat_<float>(1, 3) << 0.0f, 1.2345f, 4.0f);
+  cv::Mat mm, m;
+  toMillimetres16(depth, mm);
+  ASSERT_EQ(mm.type(), CV_16UC1);
+  EXPECT_EQ(mm.at<std::uint16_t>(0, 0), 0);
+  EXPECT_EQ(mm.at<std::uint16_t>(0, 1), 1235);
+  EXPECT_EQ(mm.at<std::uint16_t>(0, 2), 4000);
+  toMetresNaN32(depth, m);
+  EXPECT_TRUE(std::isnan(m.at<float>(0, 0)));
+  EXPECT_FLOAT_EQ(m.at<float>(0, 1), 1.2345f);
+}
+
+TEST(ScannerModel, Rep117ValuesAndRangeNoise)
+{
+  ScanNoiseConfig config;
+  FastRandom random(9);
+  std::vector<float> ranges(20000, 3.0f);
+  ranges[0] = std::numeric_limits<float>::infinity();  // no return
+  ranges[1] = 0.01f;                                   // too close
+  ranges[2] = 7.999f + 0.5f;                           // beyond range_max
+  applyScanModel(config, random, ranges);
+  EXPECT_TRUE(std::isinf(ranges[0]) && ranges[0] > 0);
+  EXPECT_TRUE(std::isinf(ranges[1]) && ranges[1] < 0);
+  EXPECT_TRUE(std::isinf(ranges[2]) && ranges[2] > 0);
+  double sum = 0, sum2 = 0;
+  for (std::size_t i = 3; i < ranges.size(); ++i)
+  {
+    sum += ranges[i] - 3.0;
+    sum2 += (ranges[i] - 3.0) * (ranges[i] - 3.0);
+  }
+  const double n = static_cast<double>(ranges.size() - 3);
+  EXPECT_NEAR(sum / n, 0.0, 0.001);
+  EXPECT_NEAR(std::sqrt(sum2 / n), config.range_sigma_m, 0.1 * config.range_sigma_m);
+}
+
+TEST(SensorConfigs, RejectBadValues)
+{
+  DepthNoiseConfig d;
+  d.max_range_m = 0.2;
+  EXPECT_THROW(DepthNoiseModel(d, kKinect, 1), std::invalid_argument);
+  DepthNoiseConfig e;
+  e.max_incidence_deg = 95;
+  EXPECT_THROW(e.validate(), std::invalid_argument);
+  ScanNoiseConfig s;
+  s.range_sigma_m = -1;
+  EXPECT_THROW(s.validate(), std::invalid_argument);
+}
