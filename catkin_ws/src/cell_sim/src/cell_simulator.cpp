@@ -642,6 +642,7 @@ StepOutputs CellSimulator::step()
       io.tool_parked.push_back(tool != mounted_tool_);
     io.mounted_tool = mounted_tool_;
     io.emergency_stop_pressed = estop_pressed_;
+    io.spindle_running = scenario_.spindle_running && mounted_tool_ == "spindle";
     out.cell_io = io;
   }
 

@@ -512,7 +512,9 @@ Scenario parseScenario(const std::string& yaml_text, const std::string& origin)
   if (top.has("cell"))
   {
     const Field cell = top["cell"];
-    cell.allowOnly({ "doors", "emergency_stop_pressed" });
+    cell.allowOnly({ "doors", "emergency_stop_pressed", "spindle_running" });
+    if (cell.has("spindle_running"))
+      s.spindle_running = cell["spindle_running"].flag();
     if (cell.has("doors"))
       for (const auto& [door, value] : cell["doors"].entries())
       {

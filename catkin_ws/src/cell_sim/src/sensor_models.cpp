@@ -101,6 +101,12 @@ DepthNoiseModel::DepthNoiseModel(const DepthNoiseConfig& config, const CameraInt
   : config_(config), intrinsics_(intrinsics), random_(seed)
 {
   config_.validate();
+  // Rounded lateral offsets for the 65536 equiprobable normal quantiles, clipped to the band.
+  lateral_offsets_.resize(65536);
+  const int band = static_cast<int>(std::ceil(2.0 * config_.lateral_noise_px));
+  for (std::size_t i = 0; i < lateral_offsets_.size(); ++i)
+    lateral_offsets_[i] = static_cast<std::int8_t>(
+        std::clamp(static_cast<int>(std::lround(normalTable()[i] * config_.lateral_noise_px)), -band, band));
   grazing_table_.resize(kGrazingBins);
   for (std::size_t i = 0; i < kGrazingBins; ++i)
   {
@@ -161,9 +167,11 @@ void DepthNoiseModel::apply(const cv::Mat& ideal, cv::Mat& out)
         j[u] = row[u];
         continue;
       }
-      const int du = static_cast<int>(std::lround(random_.normal() * config_.lateral_noise_px));
-      const int dv = static_cast<int>(std::lround(random_.normal() * config_.lateral_noise_px));
-      j[u] = ideal.at<float>(std::clamp(v + dv, 0, h - 1), std::clamp(u + du, 0, w - 1));
+      // One random draw gives both pixel offsets, from a table of rounded N(0, lateral sigma).
+      const std::uint64_t r = random_.next();
+      const int du = lateral_offsets_[r & 0xFFFF];
+      const int dv = lateral_offsets_[(r >> 16) & 0xFFFF];
+      j[u] = ideal.ptr<float>(std::clamp(v + dv, 0, h - 1))[std::clamp(u + du, 0, w - 1)];
     }
   }
 
@@ -208,8 +216,8 @@ void DepthNoiseModel::apply(const cv::Mat& ideal, cv::Mat& out)
       const float dot = n0 * x + n1 * y + n2;
       const float nn = n0 * n0 + n1 * n1 + n2 * n2;
       const float cos2 = nn > 0.0f ? (dot * dot) / (nn * (x * x + y * y + 1.0f)) : 1.0f;
-      if (cos2 < cos2_max)
-        continue;  // grazing incidence
+      if (!(cos2 >= cos2_max))
+        continue;  // grazing incidence (or a degenerate neighbourhood)
       float noisy = z;
       if (config_.axial_noise)
       {

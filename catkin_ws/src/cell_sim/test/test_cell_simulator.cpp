@@ -104,6 +104,55 @@ TEST(CellWorld, TrueDistanceAgreesWithABruteForceOverMeshVertices)
   }
 }
 
+TEST(CellSimulator, DepthImagesAgreeWithRaysCastInTheBulletWorld)
+{
+  // Two independent geometry engines: OSMesa renders the depth image, Bullet casts rays through
+  // the pixel centres. They must agree on the noise-free depth, and the noisy image must lie
+  // within the noise model around it.
+  // The robot waits for speed commands, so it stands where the frame saw it.
+  Scenario still = scenario("sensors: {cameras: [kinect_inner_right]}\n", 0.1);
+  still.robot.require_speed_command = true;
+  CellSimulator sim(cell(), sensors(), still);
+  DepthFrame frame;
+  for (const auto& out : sim.stepsUntilEnd())
+    if (!out.depth_frames.empty() && frame.image.empty())
+      frame = out.depth_frames[0];
+  ASSERT_FALSE(frame.image.empty());
+  ASSERT_EQ(frame.image.type(), CV_16UC1);
+  CellWorld world(cell(), cell().subtreeLinks("track_carriage"));
+  cell_model::JointPositions q;
+  for (std::size_t i = 0; i < robotAxisNames().size(); ++i)
+    q[robotAxisNames()[i]] = sim.controller().state().path.axes[i];
+  cell_model::LinkPoses poses = cell().linkPoses(q, true);
+  poses["spindle"] = poses.at("tool_mount");
+  world.setLinkPoses(poses);
+  const auto& in = sensors().cameras.at(1).intrinsics;
+  int compared = 0, within_noise = 0;
+  for (int v = 5; v < in.height; v += 23)
+    for (int u = 5; u < in.width; u += 23)
+    {
+      const Eigen::Vector3d ray((u - in.cx) / in.fx, (v - in.cy) / in.fy, 1.0);
+      const Eigen::Vector3d from = frame.true_pose.translation();
+      const Eigen::Vector3d to = frame.true_pose * (ray * 8.0);
+      const double hit = world.castRay(from, to);
+      const float ideal = frame.ideal_m.at<float>(v, u);
+      if (hit < 0.0 || ideal <= 0.0f)
+        continue;
+      const double z = hit / ray.norm();
+      // Pixels on a silhouette may see the other side of the edge: compare where the depth is smooth.
+      const float l = frame.ideal_m.at<float>(v, u - 1), r = frame.ideal_m.at<float>(v, u + 1);
+      if (std::abs(l - ideal) > 0.02f || std::abs(r - ideal) > 0.02f)
+        continue;
+      EXPECT_NEAR(ideal, z, 1e-3) << "pixel " << u << "," << v;
+      const std::uint16_t mm = frame.image.at<std::uint16_t>(v, u);
+      if (mm > 0 && std::abs(mm * 1e-3 - z) < 5.0 * kinectAxialSigma(z, 1.2) + 1e-3)
+        ++within_noise;
+      compared += mm > 0 ? 1 : 0;
+    }
+  EXPECT_GT(compared, 250);
+  EXPECT_GT(within_noise, 0.99 * compared);
+}
+
 TEST(CellSimulator, RatesOfEverySensor)
 {
   CellSimulator sim(cell(), sensors(), scenario("", 2.0));

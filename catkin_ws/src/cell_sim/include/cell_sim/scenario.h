@@ -129,6 +129,7 @@ struct Scenario
   std::map<std::string, double> doors;  ///< initial positions (0 = closed; "open" = the joint's upper limit)
   std::vector<std::string> open_doors;  ///< doors given as "open" (resolved by the simulator)
   bool emergency_stop_pressed = false;
+  bool spindle_running = false;  ///< the spindle motion sensor (only with the spindle mounted)
   std::vector<PersonSpec> people;
   std::vector<DoorAction> door_actions;
   std::vector<FaultSpec> faults;

@@ -65,6 +65,7 @@ private:
   cv::Mat jittered_, edges_, near_edge_;
   static constexpr std::size_t kGrazingBins = 2048;
   std::vector<float> ray_x_;            ///< (u - cx) / fx per column
+  std::vector<std::int8_t> lateral_offsets_;  ///< rounded N(0, lateral_noise_px) per 16-bit draw
   std::vector<float> grazing_table_;  ///< theta^2 / (pi/2 - theta)^2 over cos^2(theta) in [0, 1]
 };
 

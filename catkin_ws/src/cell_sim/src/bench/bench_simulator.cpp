@@ -40,6 +40,37 @@ int main(int argc, char** argv)
   Scenario scenario = loadScenario(scenario_path);
   scenario.duration_s = std::min(scenario.duration_s, sim_seconds);
 
+  // The controller's reaction delays, measured the way the paper's tables 1-2 state them: from
+  // the signal to the new speed.
+  {
+    auto measure = [&](double nominal, const SpeedRequest& before, const SpeedRequest& signal, double target) {
+      ProgramWaypoint a, b;
+      a.axes = { 0, -0.8, 0.3, -0.2, 0, 1.0, 0 };
+      b.axes = { 0, 0.8, 0.3, -0.2, 0, 1.0, 0 };
+      b.tcp_speed_mm_s = nominal;
+      auto program = std::make_shared<RobotProgram>(model, "tool_mount", Eigen::Isometry3d::Identity(),
+                                                    std::vector<ProgramWaypoint>{ a, b }, true);
+      RobotController c(program, ControllerTiming());
+      c.command(before, 0.0);
+      double t = 0.0;
+      for (; t < 2.0; t += 1e-4)
+        c.step(t);
+      const double t0 = t;
+      c.command(signal, t0);
+      for (; t < t0 + 3.0; t += 1e-4)
+        if (c.step(t).tcp_speed_mm_s <= target + 1e-9)
+          return t - t0;
+      return -1.0;
+    };
+    using M = SpeedRequest::Mode;
+    std::printf("controller delays (signal to new speed, s): 100->20 %.3f (paper 0.553), 50->20 %.3f (0.537), "
+                "20->0 STZ %.3f (0.339), 100->0 SST %.3f (0.081)\n",
+                measure(100, { M::Run, 1.0, 0.0 }, { M::Run, 0.2, 0.0 }, 20.0),
+                measure(50, { M::Run, 1.0, 0.0 }, { M::Run, 1.0, 20.0 }, 20.0),
+                measure(50, { M::Run, 1.0, 20.0 }, { M::ProtectiveStop, 1.0, 0.0 }, 0.0),
+                measure(100, { M::Run, 1.0, 0.0 }, { M::EmergencyStop, 1.0, 0.0 }, 0.0));
+  }
+
   CellSimulator sim(model, sensors, scenario);
   std::size_t frames = 0, scans = 0, joint_states = 0;
   const double wall0 = wallSeconds(), cpu0 = cpuSeconds();

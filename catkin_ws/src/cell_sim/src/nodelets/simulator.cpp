@@ -23,6 +23,7 @@
 #include <std_msgs/Header.h>
 #include <std_srvs/Trigger.h>
 #include <tf2_ros/static_transform_broadcaster.h>
+#include <visualization_msgs/MarkerArray.h>
 
 #include <atomic>
 #include <chrono>
@@ -138,6 +139,7 @@ private:
     io_pub_ = nh.advertise<cell_msgs::CellIO>("cell/io", 10);
     distance_truth_pub_ = nh.advertise<cell_msgs::HumanRobotDistance>("ground_truth/distance", 50);
     people_truth_pub_ = nh.advertise<cell_msgs::PersonArray>("ground_truth/people", 10);
+    people_markers_pub_ = nh.advertise<visualization_msgs::MarkerArray>("ground_truth/people_markers", 2);
     sim_status_pub_ = nh.advertise<cell_msgs::SimStatus>("sim/status", 10, true);
     finished_pub_ = nh.advertise<std_msgs::Bool>("sim/finished", 1, true);
     for (const auto& c : sim_->sensors().cameras)
@@ -505,6 +507,57 @@ private:
       msg->people.push_back(s);
     }
     people_truth_pub_.publish(msg);
+    if (people_markers_pub_.getNumSubscribers() > 0)
+      publishPeopleMarkers(g, msg->header);
+  }
+
+  // Skeletons for rviz: bones as lines, joints as spheres; red inside the cabin, green outside.
+  void publishPeopleMarkers(const GroundTruthSample& g, const std_msgs::Header& header)
+  {
+    using J = human_model::Joint;
+    static const std::pair<J, J> bones[] = {
+      { J::Head, J::Neck },          { J::Neck, J::ShoulderLeft },     { J::Neck, J::ShoulderRight },
+      { J::ShoulderLeft, J::ElbowLeft }, { J::ShoulderRight, J::ElbowRight }, { J::ElbowLeft, J::WristLeft },
+      { J::ElbowRight, J::WristRight }, { J::WristLeft, J::HandLeft },  { J::WristRight, J::HandRight },
+      { J::Neck, J::SpineMid },      { J::SpineMid, J::Pelvis },       { J::Pelvis, J::HipLeft },
+      { J::Pelvis, J::HipRight },    { J::HipLeft, J::KneeLeft },      { J::HipRight, J::KneeRight },
+      { J::KneeLeft, J::AnkleLeft }, { J::KneeRight, J::AnkleRight },  { J::AnkleLeft, J::FootLeft },
+      { J::AnkleRight, J::FootRight },
+    };
+    visualization_msgs::MarkerArrayPtr markers(new visualization_msgs::MarkerArray);
+    for (std::size_t i = 0; i < g.people.size(); ++i)
+    {
+      const auto& p = g.people[i];
+      visualization_msgs::Marker lines, joints;
+      lines.header = joints.header = header;
+      lines.ns = "skeleton";
+      joints.ns = "joints";
+      lines.id = joints.id = static_cast<int>(i);
+      lines.type = visualization_msgs::Marker::LINE_LIST;
+      joints.type = visualization_msgs::Marker::SPHERE_LIST;
+      lines.action = joints.action = p.instant.present ? visualization_msgs::Marker::ADD : visualization_msgs::Marker::DELETE;
+      lines.pose.orientation.w = joints.pose.orientation.w = 1.0;
+      lines.scale.x = 0.03;
+      joints.scale.x = joints.scale.y = joints.scale.z = 0.06;
+      lines.color.a = joints.color.a = 1.0;
+      lines.color.r = joints.color.r = p.inside_cabin ? 1.0f : 0.2f;
+      lines.color.g = joints.color.g = p.inside_cabin ? 0.2f : 0.9f;
+      lines.color.b = joints.color.b = 0.2f;
+      lines.lifetime = joints.lifetime = ros::Duration(0.5);
+      if (p.instant.present)
+      {
+        for (const auto& bone : bones)
+        {
+          lines.points.push_back(point(p.skeleton[static_cast<std::size_t>(bone.first)]));
+          lines.points.push_back(point(p.skeleton[static_cast<std::size_t>(bone.second)]));
+        }
+        for (const auto& j : p.skeleton)
+          joints.points.push_back(point(j));
+      }
+      markers->markers.push_back(lines);
+      markers->markers.push_back(joints);
+    }
+    people_markers_pub_.publish(markers);
   }
 
   void publishStatus(const StepOutputs& out, double rtf)
@@ -558,8 +611,8 @@ private:
   bool realtime_ = true, lockstep_ = false, exit_at_end_ = true;
   double lockstep_timeout_s_ = 10.0, clock_start_s_ = 1000.0, status_period_s_ = 1.0;
 
-  ros::Publisher clock_pub_, joint_pub_, status_pub_, io_pub_, distance_truth_pub_, people_truth_pub_, sim_status_pub_,
-      finished_pub_;
+  ros::Publisher clock_pub_, joint_pub_, status_pub_, io_pub_, distance_truth_pub_, people_truth_pub_, people_markers_pub_,
+      sim_status_pub_, finished_pub_;
   std::map<std::string, CameraPubs> camera_pubs_;
   std::map<std::string, CameraConfig> camera_configs_;
   std::map<std::string, ros::Publisher> scan_pubs_;
