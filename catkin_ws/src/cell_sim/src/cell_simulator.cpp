@@ -32,6 +32,9 @@ double threadCpuSeconds()
 constexpr std::int64_t kJointPeriod = kSecond / 200;  // joint states and controller, 200 Hz
 constexpr std::int64_t kIoPeriod = kSecond / 20;      // cell I/O, 20 Hz
 constexpr std::int64_t kPeoplePeriod = kSecond / 30;  // skeleton ground truth, 30 Hz
+// True human-robot distance, 100 Hz: every other joint state (the robot moves at most a few mm
+// in between, and this is the costliest ground truth).
+constexpr std::int64_t kDistanceTruthRateHz = 100;
 
 std::int64_t toNs(double s) { return static_cast<std::int64_t>(std::llround(s * 1e9)); }
 
@@ -569,10 +572,14 @@ StepOutputs CellSimulator::step()
       delayed_joint_states_.pop_front();
       delayed_release_.pop_front();
     }
-    const double gt_t0 = threadCpuSeconds();
-    out.distance_truth = groundTruth(false);
-    profile_.distance_s += threadCpuSeconds() - gt_t0;
-    ++profile_.distances;
+    if (now_ns_ >= next_distance_ns_)
+    {
+      next_distance_ns_ += kSecond / kDistanceTruthRateHz;
+      const double gt_t0 = threadCpuSeconds();
+      out.distance_truth = groundTruth(false);
+      profile_.distance_s += threadCpuSeconds() - gt_t0;
+      ++profile_.distances;
+    }
   }
 
   for (auto& camera : cameras_)

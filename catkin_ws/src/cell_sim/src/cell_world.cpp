@@ -112,6 +112,7 @@ struct CellWorld::Impl
   std::set<std::string> robot_links;
   std::string mounted_tool;
   std::vector<PersonBody> people;
+  mutable std::map<std::size_t, std::pair<std::size_t, std::size_t>> last_closest_pair;  ///< per person
   mutable bool aabbs_dirty = true;
 
   void refresh() const
@@ -318,38 +319,48 @@ PersonRobotDistance CellWorld::personRobotDistance(std::size_t person) const
         body.push_back(bounds(prim.shape.get(), part.world * prim.local, &part.name));
 
   // The gap between two bounding boxes bounds their distance from below: GJK runs only on the
-  // pairs whose boxes are closer than the best distance found so far.
+  // pairs whose boxes are closer than the best distance found so far. The closest pair changes
+  // slowly, so the last one is tried first: the bound is tight from the start.
   btVoronoiSimplexSolver simplex;
   btGjkEpaPenetrationDepthSolver penetration;
-  for (const Candidate& a : robot)
-    for (const Candidate& b : body)
+  auto& last = impl_->last_closest_pair[person];
+  auto evaluate = [&](std::size_t ia, std::size_t ib) {
+    const Candidate& a = robot[ia];
+    const Candidate& b = body[ib];
+    double gap2 = 0.0;
+    for (int k = 0; k < 3; ++k)
     {
-      double gap2 = 0.0;
-      for (int k = 0; k < 3; ++k)
-      {
-        const double g = std::max({ 0.0, static_cast<double>(b.min[k] - a.max[k]), static_cast<double>(a.min[k] - b.max[k]) });
-        gap2 += g * g;
-      }
-      if (gap2 >= best.distance_m * best.distance_m)
-        continue;
-      btGjkPairDetector gjk(a.shape, b.shape, &simplex, &penetration);
-      btGjkPairDetector::ClosestPointInput input;
-      input.m_transformA = a.pose;
-      input.m_transformB = b.pose;
-      btPointCollector out;
-      gjk.getClosestPoints(input, out, nullptr);
-      if (!out.m_hasResult)
-        continue;
-      const double d = std::max(0.0, static_cast<double>(out.m_distance));
-      if (d < best.distance_m)
-      {
-        best.distance_m = d;
-        best.person_point = toEigen(out.m_pointInWorld);
-        best.robot_point = toEigen(out.m_pointInWorld + out.m_normalOnBInWorld * out.m_distance);
-        best.robot_link = *a.name;
-        best.person_part = *b.name;
-      }
+      const double g = std::max({ 0.0, static_cast<double>(b.min[k] - a.max[k]), static_cast<double>(a.min[k] - b.max[k]) });
+      gap2 += g * g;
     }
+    if (gap2 >= best.distance_m * best.distance_m)
+      return;
+    btGjkPairDetector gjk(a.shape, b.shape, &simplex, &penetration);
+    btGjkPairDetector::ClosestPointInput input;
+    input.m_transformA = a.pose;
+    input.m_transformB = b.pose;
+    btPointCollector out;
+    gjk.getClosestPoints(input, out, nullptr);
+    if (!out.m_hasResult)
+      return;
+    const double d = std::max(0.0, static_cast<double>(out.m_distance));
+    if (d < best.distance_m)
+    {
+      best.distance_m = d;
+      best.person_point = toEigen(out.m_pointInWorld);
+      best.robot_point = toEigen(out.m_pointInWorld + out.m_normalOnBInWorld * out.m_distance);
+      best.robot_link = *a.name;
+      best.person_part = *b.name;
+      last = { ia, ib };
+    }
+  };
+  const auto seed = last;
+  if (seed.first < robot.size() && seed.second < body.size())
+    evaluate(seed.first, seed.second);
+  for (std::size_t ia = 0; ia < robot.size(); ++ia)
+    for (std::size_t ib = 0; ib < body.size(); ++ib)
+      if (ia != seed.first || ib != seed.second)
+        evaluate(ia, ib);
   return best;
 }
 

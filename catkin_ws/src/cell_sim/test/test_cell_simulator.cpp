@@ -253,7 +253,7 @@ people:
     for (std::size_t s = 0; s < ra[i].scans.size(); ++s)
       EXPECT_EQ(ra[i].scans[s].ranges, rb[i].scans[s].ranges);
   }
-  EXPECT_GT(compared, 150u);
+  EXPECT_GT(compared, 90u) << "the distance truth comes at 100 Hz";
 }
 
 TEST(CellSimulator, FaultsDoWhatTheySay)

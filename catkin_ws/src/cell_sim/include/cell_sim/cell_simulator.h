@@ -123,7 +123,7 @@ struct StepOutputs
   std::vector<DepthFrame> depth_frames;
   std::vector<ScanFrame> scans;
   std::optional<CellIOSample> cell_io;
-  std::optional<GroundTruthSample> distance_truth;  ///< with each controller step
+  std::optional<GroundTruthSample> distance_truth;  ///< at 100 Hz, with every other controller step
   std::optional<GroundTruthSample> people_truth;    ///< at the camera rate, with skeletons
   bool finished = false;                            ///< the scenario has reached its end
 };
@@ -205,7 +205,7 @@ private:
 
   std::int64_t now_ns_ = 0;
   std::int64_t duration_ns_ = 0;
-  std::int64_t next_joint_ns_ = 0, next_io_ns_ = 0, next_people_ns_ = 0;
+  std::int64_t next_joint_ns_ = 0, next_io_ns_ = 0, next_people_ns_ = 0, next_distance_ns_ = 0;
   std::vector<std::int64_t> next_scan_ns_;
   std::int64_t last_command_ns_ = -1;
   bool watchdog_stopped_ = false;
