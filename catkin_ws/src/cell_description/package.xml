@@ -24,5 +24,8 @@
   <test_depend>tf2_ros</test_depend>
   <test_depend>sensor_msgs</test_depend>
   <test_depend>message_filters</test_depend>
+  <test_depend>cell_msgs</test_depend>
+  <test_depend>rosgraph_msgs</test_depend>
+  <test_depend>cell_sim</test_depend>
   <test_depend>yaml-cpp</test_depend>
 </package>

@@ -6,7 +6,7 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 add_compile_options(-Wall -Wextra)
 
 find_package(catkin REQUIRED COMPONENTS cell_model cell_msgs depth_render geometry_msgs human_model nodelet pluginlib roscpp
-  rosgraph_msgs sensor_msgs std_msgs std_srvs tf2_ros visualization_msgs)
+  rosgraph_msgs sensor_msgs std_msgs std_srvs tf2_ros topic_tools visualization_msgs)
 find_package(yaml-cpp REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc)
 find_package(PkgConfig REQUIRED)
@@ -16,7 +16,7 @@ catkin_package(
   INCLUDE_DIRS include
   LIBRARIES cell_sim_core
   CATKIN_DEPENDS cell_model cell_msgs depth_render geometry_msgs human_model nodelet pluginlib roscpp rosgraph_msgs
-    sensor_msgs std_msgs std_srvs tf2_ros visualization_msgs
+    sensor_msgs std_msgs std_srvs tf2_ros topic_tools visualization_msgs
 )
 
 include_directories(include ${catkin_INCLUDE_DIRS} ${BULLET_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})

@@ -25,6 +25,7 @@
   <depend>std_srvs</depend>
   <depend>geometry_msgs</depend>
   <depend>tf2_ros</depend>
+  <depend>topic_tools</depend>
   <depend>visualization_msgs</depend>
   <depend>yaml-cpp</depend>
   <test_depend>rosunit</test_depend>

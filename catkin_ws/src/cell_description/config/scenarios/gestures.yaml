@@ -1,7 +1,8 @@
-# Paper section 7.1: an operator outside the left sliding door talks to the cell with gestures,
-# a passer-by walks through the view. Hand states per raised hand; hold times as in cell_facts.
+# Paper section 7.1: an operator outside the left sliding door shows the gesture poses to the
+# outer camera above that door; a passer-by walks through the view. The simulator only performs
+# the poses; what they mean is the gesture tracker's and the safety manager's business.
 name: gestures
-description: activate, start, stop, speed limit on and off, request to enter; a passer-by
+description: gesture poses with every hand-state combination, standing and sitting; a passer-by
 duration_s: 40
 seed: 7
 robot:
@@ -16,13 +17,13 @@ people:
     percentile: 50
     start: {xy: [-5.0, 0.6], heading_deg: 0}
     actions:
-      # activate communication: both hands raised, left open, right open, then both closed
+      # both hands raised and open (start motion), then both closed (stop motion)
       - {at: 2.0, raise_hands: {left: open, right: open, duration_s: 2.0}}
       - {at: 5.0, raise_hands: {left: closed, right: closed, duration_s: 2.0}}
-      # speed limitation on (right open, left closed, held about 5 s), then off (mirrored)
+      # right open and left closed, held about 5 s (speed limitation on), then mirrored (off)
       - {at: 9.0, raise_hands: {left: closed, right: open, duration_s: 5.5}}
       - {at: 17.0, raise_hands: {left: open, right: closed, duration_s: 5.5}}
-      # request to enter: the right hand raised alone, open
+      # one hand raised alone, open; then sitting (the tracker must follow a seated person)
       - {at: 25.0, raise_hands: {right: open, duration_s: 3.0}}
       - {at: 30.0, sit: {seat_height_m: 0.45, duration_s: 6}}
   - name: passer_by

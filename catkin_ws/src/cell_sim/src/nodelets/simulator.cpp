@@ -23,6 +23,7 @@
 #include <std_msgs/Header.h>
 #include <std_srvs/Trigger.h>
 #include <tf2_ros/static_transform_broadcaster.h>
+#include <topic_tools/shape_shifter.h>
 #include <visualization_msgs/MarkerArray.h>
 
 #include <atomic>
@@ -105,7 +106,7 @@ private:
       fail("parameter /robot_description is missing");
     pnh.param("realtime", realtime_, true);
     pnh.param("lockstep", lockstep_, false);
-    pnh.param("lockstep_timeout_s", lockstep_timeout_s_, 10.0);
+    pnh.param("lockstep_timeout_s", lockstep_timeout_s_, 10.0);  // how often a lockstep wait is reported
     pnh.param("exit_at_end", exit_at_end_, true);
     pnh.param("clock_start_s", clock_start_s_, 1000.0);
     pnh.param("status_period_s", status_period_s_, 1.0);
@@ -167,14 +168,27 @@ private:
     door_sub_ = nh.subscribe("cell/door_command", 10, &Simulator::onDoorCommand, this);
     estop_sub_ = nh.subscribe("cell/emergency_stop_button", 10, &Simulator::onEmergencyButton, this);
     reset_srv_ = nh.advertiseService("robot/reset", &Simulator::onReset, this);
+    // Lockstep acknowledgements: any message type whose first field is a std_msgs/Header (the
+    // stamp of the data the consumer has finished). The speed command itself can be the
+    // acknowledgement: it is then taken in the same callback that applies it, so a step never
+    // starts before the command that answers the previous one is in force.
+    speed_topic_ = ros::names::resolve(nh.getNamespace(), "safety/speed_command");
     for (const auto& topic : ack_topics)
     {
-      acks_[topic] = -1.0;
-      ack_subs_.push_back(nh.subscribe<std_msgs::Header>(topic, 10, [this, topic](const std_msgs::HeaderConstPtr& m) {
-        std::lock_guard<std::mutex> lock(ack_mutex_);
-        acks_[topic] = m->stamp.toSec();
-        acks_changed_.notify_all();
-      }));
+      const std::string resolved = ros::names::resolve(nh.getNamespace(), topic);
+      acks_[resolved] = -1.0;
+      if (resolved == speed_topic_)
+        continue;
+      ack_subs_.push_back(nh.subscribe<topic_tools::ShapeShifter>(
+          resolved, 10, [this, resolved](const topic_tools::ShapeShifter::ConstPtr& m) {
+            std_msgs::Header header;
+            if (!headerOf(*m, header))
+            {
+              NODELET_ERROR_THROTTLE(5.0, "lockstep: '%s' carries no header stamp", resolved.c_str());
+              return;
+            }
+            acknowledge(resolved, header.stamp.toSec());
+          }));
     }
 
     NODELET_INFO("simulator: scenario '%s' (%.1f s), %zu cameras, %zu scanners, %zu people, %s%s",
@@ -229,8 +243,39 @@ private:
       r.scaling = msg->scaling;
       r.speed_limit_mm_s = msg->speed_limit_active ? msg->speed_limit_mm_s : 0.0;
     }
-    std::lock_guard<std::mutex> lock(sim_mutex_);
-    sim_->commandSpeed(r);
+    {
+      std::lock_guard<std::mutex> lock(sim_mutex_);
+      sim_->commandSpeed(r);
+    }
+    if (acks_.count(speed_topic_))
+      acknowledge(speed_topic_, msg->header.stamp.toSec());
+  }
+
+  void acknowledge(const std::string& topic, double stamp)
+  {
+    std::lock_guard<std::mutex> lock(ack_mutex_);
+    acks_[topic] = std::max(acks_[topic], stamp);
+    acks_changed_.notify_all();
+  }
+
+  // The header of a message of any type that starts with one (seq, stamp, frame_id).
+  static bool headerOf(const topic_tools::ShapeShifter& m, std_msgs::Header& header)
+  {
+    std::vector<uint8_t> buffer(m.size());
+    ros::serialization::OStream out(buffer.data(), static_cast<uint32_t>(buffer.size()));
+    m.write(out);
+    if (buffer.size() < 16)
+      return false;
+    try
+    {
+      ros::serialization::IStream in(buffer.data(), static_cast<uint32_t>(buffer.size()));
+      ros::serialization::deserialize(in, header);
+    }
+    catch (const ros::Exception&)
+    {
+      return false;
+    }
+    return true;
   }
 
   bool onReset(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res)
@@ -258,6 +303,8 @@ private:
   void run()
   {
     using Clock = std::chrono::steady_clock;
+    if (lockstep_)
+      waitForAckPublishers();
     const auto wall_start = Clock::now();
     auto last_status = wall_start;
     double last_status_sim = 0.0;
@@ -316,22 +363,55 @@ private:
     }
   }
 
+  // Lockstep: wait until every acknowledgement topic has reached `t`. No timeout ends the wait
+  // (that would make the run depend on the load); a throttled warning says what is missing.
   void waitForAcks(double t)
   {
     if (acks_.empty())
       return;
     std::unique_lock<std::mutex> lock(ack_mutex_);
     const double wanted = stamp(t).toSec() - 1e-9;
-    const bool ok = acks_changed_.wait_for(lock, std::chrono::duration<double>(lockstep_timeout_s_), [&] {
-      if (!running_)
+    auto done = [&] {
+      if (!running_ || !ros::ok())
         return true;
       for (const auto& a : acks_)
         if (a.second < wanted)
           return false;
       return true;
-    });
-    if (!ok)
-      NODELET_WARN_THROTTLE(5.0, "lockstep: no acknowledgement of t = %.3f within %.1f s; going on", t, lockstep_timeout_s_);
+    };
+    while (!acks_changed_.wait_for(lock, std::chrono::duration<double>(lockstep_timeout_s_), done))
+      for (const auto& a : acks_)
+        if (a.second < wanted)
+          NODELET_WARN("lockstep: waiting %.0f s for '%s' to acknowledge t = %.3f", lockstep_timeout_s_, a.first.c_str(), t);
+  }
+
+  // Lockstep: before the first step, wait until every acknowledgement topic has a publisher, and
+  // give its node a moment to subscribe to the sensors, so that it sees the very first frames.
+  void waitForAckPublishers()
+  {
+    if (acks_.empty())
+      return;
+    ros::NodeHandle& nh = getNodeHandle();
+    std::vector<ros::Subscriber> probes;  // the speed topic is subscribed already; probe the rest too
+    for (const auto& a : acks_)
+      probes.push_back(nh.subscribe<topic_tools::ShapeShifter>(
+          a.first, 1, boost::function<void(const topic_tools::ShapeShifter::ConstPtr&)>([](const topic_tools::ShapeShifter::ConstPtr&) {})));
+    ros::WallTime next_warning = ros::WallTime::now() + ros::WallDuration(lockstep_timeout_s_);
+    while (running_ && ros::ok())
+    {
+      bool all = true;
+      for (const auto& p : probes)
+        all = all && p.getNumPublishers() > 0;
+      if (all)
+        break;
+      if (ros::WallTime::now() > next_warning)
+      {
+        NODELET_WARN("lockstep: waiting for publishers of the acknowledgement topics");
+        next_warning = ros::WallTime::now() + ros::WallDuration(lockstep_timeout_s_);
+      }
+      ros::WallDuration(0.05).sleep();
+    }
+    ros::WallDuration(1.0).sleep();
   }
 
   void publish(const StepOutputs& out)
@@ -620,7 +700,8 @@ private:
   ros::Subscriber speed_sub_, door_sub_, estop_sub_;
   ros::ServiceServer reset_srv_;
   std::vector<ros::Subscriber> ack_subs_;
-  std::map<std::string, double> acks_;
+  std::map<std::string, double> acks_;  ///< resolved topic -> newest acknowledged stamp (s)
+  std::string speed_topic_;
   std::mutex ack_mutex_;
   std::condition_variable acks_changed_;
   tf2_ros::StaticTransformBroadcaster static_broadcaster_;
