@@ -23,6 +23,7 @@ include_directories(include ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIR} ${urdfd
 
 add_library(${PROJECT_NAME}
   src/cell_model.cpp
+  src/conversions.cpp
   src/mesh_loader.cpp
   src/resource_path.cpp
   src/triangle_mesh.cpp

@@ -8,6 +8,7 @@
 #include <sstream>
 #include <urdf_parser/urdf_parser.h>
 
+#include "cell_model/conversions.h"
 #include "cell_model/mesh_loader.h"
 #include "cell_model/resource_path.h"
 
@@ -21,18 +22,6 @@ Eigen::Isometry3d toEigen(const urdf::Pose& p)
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
   t.translation() = Eigen::Vector3d(p.position.x, p.position.y, p.position.z);
   t.linear() = Eigen::Quaterniond(p.rotation.w, p.rotation.x, p.rotation.y, p.rotation.z).toRotationMatrix();
-  return t;
-}
-
-Eigen::Isometry3d toEigen(const KDL::Frame& f)
-{
-  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-  for (int r = 0; r < 3; ++r)
-  {
-    t.translation()[r] = f.p[r];
-    for (int c = 0; c < 3; ++c)
-      t.linear()(r, c) = f.M(r, c);
-  }
   return t;
 }
 
@@ -261,7 +250,7 @@ LinkPoses CellModel::linkPoses(const JointPositions& positions, bool missing_as_
               throw ModelError("position of joint '" + joint + "' is not finite");
           }
           const KDL::Frame pose = parent_pose * segment.pose(q);
-          poses[child->first] = toEigen(pose);
+          poses[child->first] = fromKdl(pose);
           descend(child, pose);
         }
       };

@@ -2,6 +2,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "cell_model/conversions.h"
+
 #include <algorithm>
 #include <cmath>
 #include <ctime>
@@ -37,16 +39,6 @@ constexpr std::int64_t kPeoplePeriod = kSecond / 30;  // skeleton ground truth, 
 constexpr std::int64_t kDistanceTruthRateHz = 100;
 
 std::int64_t toNs(double s) { return static_cast<std::int64_t>(std::llround(s * 1e9)); }
-
-Eigen::Isometry3d xyzRpy(const Eigen::Vector3d& xyz, const Eigen::Vector3d& rpy)
-{
-  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-  t.translation() = xyz;
-  t.linear() = (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
-                Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX()))
-                   .toRotationMatrix();
-  return t;
-}
 
 }  // namespace
 
@@ -496,7 +488,7 @@ DepthFrame CellSimulator::renderCamera(CameraRuntime& camera)
   Eigen::Isometry3d pose = camera.calibrated_pose;
   const FaultSpec* drift = nullptr;
   if (faultActive(FaultSpec::Type::CameraDrift, camera.config.name, &drift))
-    pose = pose * xyzRpy(drift->xyz, drift->rpy);
+    pose = pose * cell_model::fromXyzRpy(drift->xyz, drift->rpy);
   depth_render::PinholeCamera pinhole;
   const auto& in = camera.config.intrinsics;
   pinhole.width = in.width;

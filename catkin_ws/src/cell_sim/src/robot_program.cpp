@@ -1,5 +1,7 @@
 #include "cell_sim/robot_program.h"
 
+#include "cell_model/conversions.h"
+
 #include <algorithm>
 #include <cmath>
 #include <kdl/chainfksolverpos_recursive.hpp>
@@ -9,30 +11,6 @@ namespace cell_sim
 {
 namespace
 {
-
-KDL::Frame toKdl(const Eigen::Isometry3d& t)
-{
-  KDL::Frame f;
-  for (int r = 0; r < 3; ++r)
-  {
-    f.p[r] = t.translation()[r];
-    for (int c = 0; c < 3; ++c)
-      f.M(r, c) = t.linear()(r, c);
-  }
-  return f;
-}
-
-Eigen::Isometry3d toEigen(const KDL::Frame& f)
-{
-  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-  for (int r = 0; r < 3; ++r)
-  {
-    t.translation()[r] = f.p[r];
-    for (int c = 0; c < 3; ++c)
-      t.linear()(r, c) = f.M(r, c);
-  }
-  return t;
-}
 
 std::string waypointName(std::size_t i) { return "waypoint " + std::to_string(i); }
 
@@ -161,7 +139,7 @@ Eigen::Isometry3d RobotProgram::tcpPose(const std::vector<double>& axes) const
     q(static_cast<unsigned int>(n)) = axes[n];
   KDL::Frame mount;
   fk.JntToCart(q, mount);
-  return toEigen(mount) * mount_T_tcp_;
+  return cell_model::fromKdl(mount) * mount_T_tcp_;
 }
 
 Eigen::Vector3d RobotProgram::tcpPosition(const std::vector<double>& axes) const
@@ -181,13 +159,13 @@ std::vector<double> RobotProgram::inverseKinematics(const Eigen::Isometry3d& tcp
     qt(0) = track_m;
   KDL::Frame cell_T_base;
   fk.JntToCart(qt, cell_T_base);
-  const Eigen::Isometry3d base_T_mount = toEigen(cell_T_base).inverse() * tcp_in_cell * mount_T_tcp_.inverse();
+  const Eigen::Isometry3d base_T_mount = cell_model::fromKdl(cell_T_base).inverse() * tcp_in_cell * mount_T_tcp_.inverse();
 
   KDL::ChainIkSolverPos_LMA ik(base_to_mount_, 1e-9, 500);
   KDL::JntArray init(6), out(6);
   for (unsigned int n = 0; n < 6; ++n)
     init(n) = seed.size() == 7 ? seed[n + 1] : 0.0;
-  const int rc = ik.CartToJnt(init, toKdl(base_T_mount), out);
+  const int rc = ik.CartToJnt(init, cell_model::toKdl(base_T_mount), out);
   std::vector<double> axes{ track_m };
   for (unsigned int n = 0; n < 6; ++n)
     axes.push_back(out(n));

@@ -2,6 +2,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "cell_model/conversions.h"
+
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -170,13 +172,7 @@ human_model::HandState handState(const Field& f)
 Eigen::Isometry3d pose(const Field& f)
 {
   f.allowOnly({ "xyz", "rpy" });
-  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-  t.translation() = f["xyz"].xyz();
-  const Eigen::Vector3d rpy = f.has("rpy") ? f["rpy"].xyz() : Eigen::Vector3d::Zero();
-  t.linear() = (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
-                Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX()))
-                   .toRotationMatrix();
-  return t;
+  return cell_model::fromXyzRpy(f["xyz"].xyz(), f.has("rpy") ? f["rpy"].xyz() : Eigen::Vector3d::Zero());
 }
 
 RobotSpec parseRobot(const Field& f)
