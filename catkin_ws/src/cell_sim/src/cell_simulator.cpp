@@ -516,8 +516,11 @@ DepthFrame CellSimulator::renderCamera(CameraRuntime& camera)
     toMetresNaN32(camera.noisy, frame.image);
   else
     toMillimetres16(camera.noisy, frame.image);
-  frame.labels = camera.render.labels.clone();
-  frame.ideal_m = camera.render.depth.clone();
+  if (ground_truth_images_)
+  {
+    frame.labels = camera.render.labels.clone();
+    frame.ideal_m = camera.render.depth.clone();
+  }
   frame.true_pose = pose;
   return frame;
 }

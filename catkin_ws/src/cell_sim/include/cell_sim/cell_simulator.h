@@ -73,8 +73,8 @@ struct DepthFrame
   std::string camera;
   double stamp_s = 0.0;
   cv::Mat image;              ///< CV_16UC1 mm (0 invalid) or CV_32FC1 m (NaN invalid)
-  cv::Mat labels;             ///< CV_16UC1 ground-truth labels of the ideal image
-  cv::Mat ideal_m;            ///< CV_32FC1 noise-free depth, 0 = nothing (ground truth)
+  cv::Mat labels;             ///< CV_16UC1 ground-truth labels of the ideal image (empty when disabled)
+  cv::Mat ideal_m;            ///< CV_32FC1 noise-free depth, 0 = nothing (ground truth; empty when disabled)
   Eigen::Isometry3d true_pose = Eigen::Isometry3d::Identity();  ///< optical frame in cell (with drift)
 };
 
@@ -159,6 +159,9 @@ public:
   /// Opens or closes a sliding door; hinged doors move only by hand (returns false).
   bool commandDoor(const std::string& door, bool open);
   void setEmergencyStopButton(bool pressed);
+  /// Whether depth frames carry the ground-truth label and noise-free images (copies that cost
+  /// time at every frame; on by default).
+  void setGroundTruthImages(bool enabled) { ground_truth_images_ = enabled; }
 
   const Scenario& scenario() const { return scenario_; }
   const SensorsConfig& sensors() const { return sensors_; }
@@ -215,6 +218,7 @@ private:
   double scene_time_ = 0.0;                   ///< the time updateScene() last ran for
   std::vector<PersonInstant> instants_;  ///< people at now_ns_
   bool finished_ = false;
+  bool ground_truth_images_ = true;
   mutable SimulatorProfile profile_;
   /// Every collision shape of the description, uploaded to the renderer once.
   struct RenderShape

@@ -330,6 +330,11 @@ private:
       clock_pub_.publish(clock);
       {
         std::lock_guard<std::mutex> lock(sim_mutex_);
+        // Ground-truth images cost two copies a frame: make them only for a listener.
+        bool wanted = false;
+        for (const auto& c : camera_pubs_)
+          wanted = wanted || c.second.labels.getNumSubscribers() > 0 || c.second.ideal.getNumSubscribers() > 0;
+        sim_->setGroundTruthImages(wanted);
         out = sim_->step();
       }
       publish(out);
@@ -491,13 +496,13 @@ private:
     pubs.info.publish(info);
     pubs.image.publish(image);
     // Ground-truth images are for evaluation only: made when someone listens.
-    if (pubs.labels.getNumSubscribers() > 0)
+    if (pubs.labels.getNumSubscribers() > 0 && !frame.labels.empty())
     {
       sensor_msgs::ImagePtr labels(new sensor_msgs::Image);
       fillImage(*labels, frame.labels, "16UC1", t, optical);
       pubs.labels.publish(labels);
     }
-    if (pubs.ideal.getNumSubscribers() > 0)
+    if (pubs.ideal.getNumSubscribers() > 0 && !frame.ideal_m.empty())
     {
       sensor_msgs::ImagePtr ideal(new sensor_msgs::Image);
       fillImage(*ideal, frame.ideal_m, "32FC1", t, optical);
