@@ -122,7 +122,7 @@ public:
   }
 
   void render(const PinholeCamera& camera, const Eigen::Isometry3d& world_T_optical,
-              const std::vector<Instance>& instances, RenderOutput& out)
+              const std::vector<Instance>& instances, RenderOutput& out, bool with_labels)
   {
     checkCamera(camera, options_);
     for (const Instance& instance : instances)
@@ -130,7 +130,7 @@ public:
         throw RenderError("depth_render: render: label 0 is reserved for 'no surface'");
     gl_thread_.call([&] {
       draw(camera, world_T_optical, instances);
-      readBack(camera, out);
+      readBack(camera, out, with_labels);
     });
   }
 
@@ -261,14 +261,33 @@ private:
     }
   }
 
-  void readBack(const PinholeCamera& camera, RenderOutput& out)
+  void readBack(const PinholeCamera& camera, RenderOutput& out, bool with_labels)
   {
     const int width = camera.width, height = camera.height;
     const std::size_t pixels = static_cast<std::size_t>(width) * height;
-    rgba_readback_.resize(4 * pixels);
     window_depth_readback_.resize(pixels);
-    glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, rgba_readback_.data());
     glReadPixels(0, 0, width, height, GL_DEPTH_COMPONENT, GL_UNSIGNED_INT, window_depth_readback_.data());
+    if (!with_labels)
+    {
+      // Depth only (the virtual robot image): the cleared depth, 1.0, is "no surface".
+      throwOnGlError("reading the depth back");
+      out.labels.release();
+      out.depth.create(height, width, CV_32FC1);
+      const double n = camera.near_m, f = camera.far_m;
+      const double range_per_step = (f - n) / static_cast<double>(std::numeric_limits<GLuint>::max());
+      for (int gl_row = 0; gl_row < height; ++gl_row)
+      {
+        const GLuint* window_depth = &window_depth_readback_[static_cast<std::size_t>(gl_row) * width];
+        float* depth = out.depth.ptr<float>(height - 1 - gl_row);
+        for (int u = 0; u < width; ++u)
+          depth[u] = window_depth[u] == std::numeric_limits<GLuint>::max()
+                         ? 0.f
+                         : static_cast<float>(f * n / (f - window_depth[u] * range_per_step));
+      }
+      return;
+    }
+    rgba_readback_.resize(4 * pixels);
+    glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, rgba_readback_.data());
     throwOnGlError("reading the image back");
 
     out.depth.create(height, width, CV_32FC1);
@@ -326,9 +345,9 @@ std::size_t DepthRenderer::meshCount() const
 }
 
 void DepthRenderer::render(const PinholeCamera& camera, const Eigen::Isometry3d& world_T_optical,
-                           const std::vector<Instance>& instances, RenderOutput& out)
+                           const std::vector<Instance>& instances, RenderOutput& out, bool with_labels)
 {
-  impl_->render(camera, world_T_optical, instances, out);
+  impl_->render(camera, world_T_optical, instances, out, with_labels);
 }
 
 }  // namespace depth_render

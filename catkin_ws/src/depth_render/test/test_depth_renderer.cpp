@@ -433,3 +433,20 @@ TEST(DepthRenderer, MovedCameraSeesWhatTheInverselyMovedSceneShows)
 }
 
 }  // namespace
+
+TEST(DepthRenderer, DepthOnlyRenderEqualsTheDepthOfAFullRender)
+{
+  depth_render::DepthRenderer renderer;
+  const depth_render::MeshId box = renderer.addMesh(cell_model::makeBox(Eigen::Vector3f(0.5f, 0.4f, 0.3f)));
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.translation() = Eigen::Vector3d(0.1, -0.05, 2.0);
+  pose.linear() = Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 1, 0).normalized()).toRotationMatrix();
+  const depth_render::PinholeCamera camera{ 512, 424, 365.456, 365.456, 254.878, 205.395, 0.2, 8.0 };
+  depth_render::RenderOutput full, depth_only;
+  renderer.render(camera, Eigen::Isometry3d::Identity(), { { box, pose, 7 } }, full);
+  renderer.render(camera, Eigen::Isometry3d::Identity(), { { box, pose, 7 } }, depth_only, false);
+  EXPECT_TRUE(depth_only.labels.empty());
+  ASSERT_EQ(depth_only.depth.size(), full.depth.size());
+  EXPECT_EQ(cv::norm(full.depth, depth_only.depth, cv::NORM_INF), 0.0);
+  EXPECT_GT(cv::countNonZero(depth_only.depth), 1000);
+}

@@ -103,9 +103,10 @@ public:
   /// Faces are drawn from both sides (no culling), so the winding of a mesh does not matter.
   /// Throws RenderError (and leaves `out` unspecified) when the camera is larger than the maximum
   /// size or has non-positive size, focal lengths or clip range, when an instance names a mesh
-  /// this renderer does not have, or when an instance has label 0.
+  /// this renderer does not have, or when an instance has label 0. With `with_labels` false only
+  /// the depth is read back (`out.labels` is left empty), which saves a colour readback.
   void render(const PinholeCamera& camera, const Eigen::Isometry3d& world_T_optical,
-              const std::vector<Instance>& instances, RenderOutput& out);
+              const std::vector<Instance>& instances, RenderOutput& out, bool with_labels = true);
 
 private:
   class Impl;

@@ -1,0 +1,42 @@
+cmake_minimum_required(VERSION 3.16)
+project(depth_safety)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+add_compile_options(-Wall -Wextra)
+
+find_package(catkin REQUIRED COMPONENTS cell_model depth_render)
+find_package(OpenCV REQUIRED COMPONENTS core)
+set(core_include_dirs ${catkin_INCLUDE_DIRS})
+set(core_libraries ${catkin_LIBRARIES})
+if(CATKIN_ENABLE_TESTING)
+  # The tests and the benchmark use the simulator as the reference.
+  find_package(cell_sim REQUIRED)
+endif()
+
+catkin_package(
+  INCLUDE_DIRS include
+  LIBRARIES depth_safety_core
+  CATKIN_DEPENDS cell_model depth_render
+)
+
+include_directories(include ${core_include_dirs} ${OpenCV_INCLUDE_DIRS})
+
+# ROS-free core
+add_library(depth_safety_core src/robot_depth_model.cpp)
+target_link_libraries(depth_safety_core ${core_libraries} ${OpenCV_LIBRARIES})
+
+install(TARGETS depth_safety_core ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
+install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
+
+if(CATKIN_ENABLE_TESTING)
+  include_directories(${cell_sim_INCLUDE_DIRS})
+  catkin_add_gtest(test_robot_filter test/test_robot_filter.cpp)
+  target_link_libraries(test_robot_filter depth_safety_core ${cell_sim_LIBRARIES} gtest_main)
+
+  # Benchmark (not run by the tests): ./cell env rosrun depth_safety bench_robot_filter
+  add_executable(bench_robot_filter src/bench/bench_robot_filter.cpp)
+  target_link_libraries(bench_robot_filter depth_safety_core ${cell_sim_LIBRARIES})
+  install(TARGETS bench_robot_filter RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+endif()

@@ -1,0 +1,66 @@
+// The virtual depth image of the robot (paper section 6.1): the robot's meshes, padded for
+// conservative filtering, placed by forward kinematics and rendered for a pinhole camera.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <memory>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "cell_model/cell_model.h"
+#include "depth_render/depth_renderer.h"
+
+namespace depth_safety
+{
+
+/// Enlarges every robot mesh: each vertex moves `offset_m` along its normal (the average of the
+/// normals of its faces), then the mesh is scaled by `scale` about its centroid. Offset 0 and
+/// scale 1 give the exact model.
+struct PaddingConfig
+{
+  double offset_m = 0.02;
+  double scale = 1.0;
+  void validate() const;  ///< throws std::invalid_argument naming the field
+};
+
+/// A mesh moved outwards along its vertex normals by `offset_m`, then scaled about its centroid.
+cell_model::TriangleMesh padMesh(const cell_model::TriangleMesh& mesh, const PaddingConfig& padding);
+
+class RobotDepthModel
+{
+public:
+  /// `robot_links`: the links that are the robot (e.g. the subtree of the track carriage);
+  /// `tool_links`: links that are the robot while mounted on `mount_link`. Collision meshes are
+  /// used (the low-poly render meshes). Throws cell_model errors naming a mesh that does not load.
+  RobotDepthModel(const cell_model::CellModel& model, const std::vector<std::string>& robot_links,
+                  const std::vector<std::string>& tool_links, const std::string& mount_link, const PaddingConfig& padding,
+                  int max_width, int max_height);
+
+  /// Renders the robot at joint positions `q` (every joint that moves a robot link must be there
+  /// and finite, otherwise cell_model::ModelError names it) with `mounted_tool` ("" = none) seen
+  /// from a camera whose optical frame has pose `cell_T_optical`. depth_m: CV_32FC1 metres,
+  /// 0 where there is no robot, aligned pixel for pixel with the camera.
+  void render(const depth_render::PinholeCamera& camera, const Eigen::Isometry3d& cell_T_optical,
+              const cell_model::JointPositions& q, const std::string& mounted_tool, cv::Mat& depth_m);
+
+  /// The joints that move robot links (what `q` must hold).
+  const std::vector<std::string>& requiredJoints() const { return required_joints_; }
+
+private:
+  struct Part
+  {
+    std::string link;
+    depth_render::MeshId mesh;
+    Eigen::Isometry3d origin;
+  };
+  cell_model::CellModel model_;
+  std::string mount_link_;
+  std::vector<Part> parts_;
+  std::vector<Part> tools_;
+  std::vector<std::string> required_joints_;
+  depth_render::DepthRenderer renderer_;
+  depth_render::RenderOutput output_;
+};
+
+}  // namespace depth_safety

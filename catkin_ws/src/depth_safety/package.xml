@@ -1,0 +1,18 @@
+<?xml version="1.0"?>
+<package format="2">
+  <name>depth_safety</name>
+  <version>0.1.0</version>
+  <description>
+    Depth-space safety (paper section 6): REP 118 depth traits, the virtual depth image of the
+    robot (padded meshes rendered at the measured joint angles) and robot filtering (eq. 5).
+  </description>
+  <maintainer email="cell-stack@example.com">Cell stack developers</maintainer>
+  <license>BSD-3-Clause</license>
+
+  <buildtool_depend>catkin</buildtool_depend>
+  <depend>cell_model</depend>
+  <depend>depth_render</depend>
+  <depend>opencv</depend>
+  <test_depend>cell_sim</test_depend>
+  <test_depend>rosunit</test_depend>
+</package>
