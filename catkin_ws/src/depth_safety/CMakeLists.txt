@@ -23,7 +23,7 @@ catkin_package(
 include_directories(include ${core_include_dirs} ${OpenCV_INCLUDE_DIRS})
 
 # ROS-free core
-add_library(depth_safety_core src/robot_depth_model.cpp)
+add_library(depth_safety_core src/robot_depth_model.cpp src/sensor_health.cpp)
 target_link_libraries(depth_safety_core ${core_libraries} ${OpenCV_LIBRARIES})
 
 install(TARGETS depth_safety_core ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
@@ -34,6 +34,9 @@ if(CATKIN_ENABLE_TESTING)
   include_directories(${cell_sim_INCLUDE_DIRS})
   catkin_add_gtest(test_robot_filter test/test_robot_filter.cpp)
   target_link_libraries(test_robot_filter depth_safety_core ${cell_sim_LIBRARIES} gtest_main)
+
+  catkin_add_gtest(test_sensor_health test/test_sensor_health.cpp)
+  target_link_libraries(test_sensor_health depth_safety_core gtest_main)
 
   # Benchmark (not run by the tests): ./cell env rosrun depth_safety bench_robot_filter
   add_executable(bench_robot_filter src/bench/bench_robot_filter.cpp)
