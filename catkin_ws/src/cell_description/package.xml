@@ -17,6 +17,7 @@
   <exec_depend>rviz</exec_depend>
   <exec_depend>cell_sim</exec_depend>
   <exec_depend>depth_image_proc</exec_depend>
+  <exec_depend>depth_safety</exec_depend>
   <test_depend>cell_model</test_depend>
   <test_depend>rostest</test_depend>
   <test_depend>roslaunch</test_depend>

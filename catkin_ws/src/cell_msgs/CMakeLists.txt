@@ -11,6 +11,7 @@ add_message_files(FILES
   PersonDistance.msg
   PersonState.msg
   RobotStatus.msg
+  SensorHealth.msg
   SimStatus.msg
   SpeedCommand.msg
 )

@@ -5,7 +5,8 @@ set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 add_compile_options(-Wall -Wextra)
 
-find_package(catkin REQUIRED COMPONENTS cell_model depth_render)
+find_package(catkin REQUIRED COMPONENTS cell_model cell_msgs depth_render diagnostic_updater message_filters nodelet pluginlib
+  roscpp sensor_msgs tf2_eigen tf2_ros)
 find_package(OpenCV REQUIRED COMPONENTS core)
 set(core_include_dirs ${catkin_INCLUDE_DIRS})
 set(core_libraries ${catkin_LIBRARIES})
@@ -17,16 +18,23 @@ endif()
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES depth_safety_core
-  CATKIN_DEPENDS cell_model depth_render
+  CATKIN_DEPENDS cell_model cell_msgs depth_render diagnostic_updater message_filters nodelet pluginlib roscpp sensor_msgs
+    tf2_eigen tf2_ros
 )
 
 include_directories(include ${core_include_dirs} ${OpenCV_INCLUDE_DIRS})
 
 # ROS-free core
 add_library(depth_safety_core src/robot_depth_model.cpp src/sensor_health.cpp)
-target_link_libraries(depth_safety_core ${core_libraries} ${OpenCV_LIBRARIES})
+target_link_libraries(depth_safety_core ${cell_model_LIBRARIES} ${depth_render_LIBRARIES} ${OpenCV_LIBRARIES})
 
-install(TARGETS depth_safety_core ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+# Thin nodelet layer
+add_library(depth_safety_nodelets src/nodelets/robot_render.cpp src/nodelets/robot_filter.cpp)
+target_link_libraries(depth_safety_nodelets depth_safety_core ${core_libraries})
+add_dependencies(depth_safety_nodelets ${catkin_EXPORTED_TARGETS})
+
+install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(TARGETS depth_safety_core depth_safety_nodelets ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 

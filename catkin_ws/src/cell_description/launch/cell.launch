@@ -10,6 +10,7 @@
   <arg name="lockstep_ack_topics" default="[]" doc="YAML list of std_msgs/Header topics the simulator waits for in lockstep"/>
   <arg name="exit_at_end" default="true" doc="shut the manager down when the scenario ends"/>
   <arg name="clouds" default="$(arg rviz)" doc="depth_image_proc point clouds of the inner cameras"/>
+  <arg name="filtering" default="true" doc="robot render + filter + health for both inner cameras"/>
 
   <!-- Everything runs on the simulator's /clock. -->
   <param name="use_sim_time" value="true"/>
@@ -29,6 +30,17 @@
     <rosparam param="lockstep_ack_topics" subst_value="true">$(arg lockstep_ack_topics)</rosparam>
     <param name="exit_at_end" value="$(arg exit_at_end)"/>
   </node>
+
+  <group if="$(arg filtering)">
+    <include file="$(find cell_description)/launch/include/robot_filter.launch">
+      <arg name="camera" value="kinect_inner_left"/>
+      <arg name="manager" value="$(arg manager)"/>
+    </include>
+    <include file="$(find cell_description)/launch/include/robot_filter.launch">
+      <arg name="camera" value="kinect_inner_right"/>
+      <arg name="manager" value="$(arg manager)"/>
+    </include>
+  </group>
 
   <group if="$(arg clouds)">
     <include file="$(find cell_description)/launch/include/depth_cloud.launch">

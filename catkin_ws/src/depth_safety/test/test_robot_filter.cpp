@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 
 #include "cell_model/resource_path.h"
 #include "cell_sim/cell_simulator.h"
@@ -179,6 +180,62 @@ TEST(RobotFilter, RemovesTheRobotAndKeepsThePerson)
               robot, 100.0 * person_left / person, person);
   EXPECT_LE(static_cast<double>(robot_left) / robot, 0.005) << robot_left << " of " << robot << " robot pixels survive";
   EXPECT_GE(static_cast<double>(person_left) / person, 0.98) << person_left << " of " << person << " person pixels survive";
+}
+
+TEST(RobotFilter, RemovesTheRobotOverItsWholeProgramInAnEmptyCell)
+{
+  const auto sensors = cell_sim::loadSensorsConfig(package() + "/config/sensors.yaml");
+  cell_sim::Scenario scenario = cell_sim::loadScenario(package() + "/config/scenarios/default.yaml");
+  scenario.people.clear();
+  scenario.sensors.cameras = { "kinect_inner_left", "kinect_inner_right" };
+  // One whole loop of the program at its programmed speeds (plus the start-up ramp).
+  double loop_s = 0.5;
+  {
+    cell_sim::CellSimulator probe(cell(), sensors, scenario);
+    const auto& program = probe.controller().program();
+    for (std::size_t i = 0; i < program.segmentCount(); ++i)
+      loop_s += program.segmentLength(i) / (program.segmentSpeed(i) / 1000.0);
+  }
+  scenario.duration_s = loop_s;
+  cell_sim::CellSimulator sim(cell(), sensors, scenario);
+  RobotDepthModel model = makeModel(PaddingConfig());
+  std::map<std::string, std::pair<std::size_t, std::size_t>> per_camera;  // robot pixels, left
+  cv::Mat virt, filtered;
+  std::size_t segments_seen = 0, last_segment = 99;
+  while (!sim.finished())
+  {
+    const auto out = sim.step();
+    if (sim.controller().state().path.segment != last_segment)
+    {
+      last_segment = sim.controller().state().path.segment;
+      ++segments_seen;
+    }
+    for (const auto& frame : out.depth_frames)
+    {
+      const auto& c = frame.camera == "kinect_inner_left" ? sensors.cameras[0] : sensors.cameras[1];
+      model.render(pinhole(c), sim.calibratedCameraPose(frame.camera), axes(sim), scenario.robot.tool, virt);
+      filtered.create(frame.image.size(), frame.image.type());
+      filterRobot<std::uint16_t>(frame.image.ptr<std::uint16_t>(), frame.image.step, virt.ptr<float>(), virt.step,
+                                 frame.image.cols, frame.image.rows, RobotFilterConfig(), filtered.ptr<std::uint16_t>(), filtered.step);
+      auto& counts = per_camera[frame.camera];
+      for (int v = 0; v < frame.image.rows; ++v)
+        for (int u = 0; u < frame.image.cols; ++u)
+          if (frame.labels.at<std::uint16_t>(v, u) == cell_sim::kLabelRobot && frame.image.at<std::uint16_t>(v, u) != 0)
+          {
+            ++counts.first;
+            counts.second += filtered.at<std::uint16_t>(v, u) != 4500 ? 1 : 0;
+          }
+    }
+  }
+  EXPECT_GE(segments_seen, sim.controller().program().segmentCount()) << "the whole program ran";
+  ASSERT_EQ(per_camera.size(), 2u);
+  for (const auto& [camera, counts] : per_camera)
+  {
+    ASSERT_GT(counts.first, 100000u) << camera;
+    std::printf("%s over the whole program (%.1f s): %.4f %% of %zu robot pixels survive\n", camera.c_str(), loop_s,
+                100.0 * counts.second / counts.first, counts.first);
+    EXPECT_LE(static_cast<double>(counts.second) / counts.first, 0.005) << camera;
+  }
 }
 
 TEST(RobotDepthModel, LoadsAnOutsideDescriptionWithDaeVisualsAndStlCollisions)
