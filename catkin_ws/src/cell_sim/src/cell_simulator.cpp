@@ -299,6 +299,7 @@ CellSimulator::CellSimulator(const cell_model::CellModel& model, const SensorsCo
     people_.push_back(std::move(p));
   }
   instants_.resize(people_.size());
+  placed_.resize(people_.size());
 
   duration_ns_ = toNs(scenario_.duration_s);
   updateScene();
@@ -420,8 +421,8 @@ void CellSimulator::updateScene()
   for (std::size_t i = 0; i < people_.size(); ++i)
   {
     instants_[i] = people_[i]->timeline->at(t);
-    world_->setPersonParts(people_[i]->world_index,
-                           instants_[i].present ? people_[i]->person->place(instants_[i].body) : std::vector<human_model::PlacedPart>{});
+    placed_[i] = instants_[i].present ? people_[i]->person->place(instants_[i].body) : std::vector<human_model::PlacedPart>{};
+    world_->setPersonParts(people_[i]->world_index, placed_[i]);
   }
   scene_time_ = t;
 }
@@ -481,7 +482,7 @@ DepthFrame CellSimulator::renderCamera(CameraRuntime& camera)
   {
     if (!instants_[i].present)
       continue;
-    for (const auto& part : people_[i]->person->place(instants_[i].body))
+    for (const auto& part : placed_[i])  // placed once per scene update, shared with the world
       instances.push_back({ people_[i]->meshes[part.shape], part.world_T_part,
                             static_cast<std::uint16_t>(kLabelFirstPerson + i) });
   }

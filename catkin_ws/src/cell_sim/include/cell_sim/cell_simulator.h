@@ -217,6 +217,7 @@ private:
   cell_model::LinkPoses poses_;               ///< every link at now_ns_
   double scene_time_ = 0.0;                   ///< the time updateScene() last ran for
   std::vector<PersonInstant> instants_;  ///< people at now_ns_
+  std::vector<std::vector<human_model::PlacedPart>> placed_;  ///< their parts at now_ns_
   bool finished_ = false;
   bool ground_truth_images_ = true;
   mutable SimulatorProfile profile_;
