@@ -4,8 +4,10 @@ project(cell_msgs)
 find_package(catkin REQUIRED COMPONENTS geometry_msgs message_generation std_msgs)
 
 add_message_files(FILES
+  CameraDistance.msg
   CellIO.msg
   DoorCommand.msg
+  FusedDistance.msg
   HumanRobotDistance.msg
   PersonArray.msg
   PersonDistance.msg

@@ -5,9 +5,9 @@ set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 add_compile_options(-Wall -Wextra)
 
-find_package(catkin REQUIRED COMPONENTS cell_model cell_msgs depth_render diagnostic_updater message_filters nodelet pluginlib
-  roscpp sensor_msgs tf2_eigen tf2_ros)
-find_package(OpenCV REQUIRED COMPONENTS core)
+find_package(catkin REQUIRED COMPONENTS cell_model cell_msgs depth_render diagnostic_updater geometry_msgs message_filters
+  nodelet pluginlib roscpp sensor_msgs tf2_eigen tf2_ros visualization_msgs)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc)
 set(core_include_dirs ${catkin_INCLUDE_DIRS})
 set(core_libraries ${catkin_LIBRARIES})
 if(CATKIN_ENABLE_TESTING)
@@ -18,18 +18,22 @@ endif()
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES depth_safety_core
-  CATKIN_DEPENDS cell_model cell_msgs depth_render diagnostic_updater message_filters nodelet pluginlib roscpp sensor_msgs
-    tf2_eigen tf2_ros
+  CATKIN_DEPENDS cell_model cell_msgs depth_render diagnostic_updater geometry_msgs message_filters nodelet pluginlib roscpp
+    sensor_msgs tf2_eigen tf2_ros visualization_msgs
 )
 
 include_directories(include ${core_include_dirs} ${OpenCV_INCLUDE_DIRS})
 
 # ROS-free core
-add_library(depth_safety_core src/robot_depth_model.cpp src/sensor_health.cpp)
+add_library(depth_safety_core src/depth_distance.cpp src/distance_fusion.cpp src/joint_history.cpp src/robot_depth_model.cpp
+  src/sensor_health.cpp)
+# OpenMP's simd pragmas only (no runtime): the inner distance loop is a min-reduction.
+target_compile_options(depth_safety_core PRIVATE -fopenmp-simd)
 target_link_libraries(depth_safety_core ${cell_model_LIBRARIES} ${depth_render_LIBRARIES} ${OpenCV_LIBRARIES})
 
 # Thin nodelet layer
-add_library(depth_safety_nodelets src/nodelets/robot_render.cpp src/nodelets/robot_filter.cpp)
+add_library(depth_safety_nodelets src/nodelets/robot_render.cpp src/nodelets/robot_filter.cpp src/nodelets/distance.cpp
+  src/nodelets/distance_fusion.cpp src/nodelets/latency_probe.cpp)
 target_link_libraries(depth_safety_nodelets depth_safety_core ${core_libraries})
 add_dependencies(depth_safety_nodelets ${catkin_EXPORTED_TARGETS})
 
@@ -43,11 +47,20 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_robot_filter test/test_robot_filter.cpp)
   target_link_libraries(test_robot_filter depth_safety_core ${cell_sim_LIBRARIES} gtest_main)
 
+  catkin_add_gtest(test_depth_distance test/test_depth_distance.cpp)
+  target_link_libraries(test_depth_distance depth_safety_core gtest_main)
+
+  catkin_add_gtest(test_distance_fusion test/test_distance_fusion.cpp)
+  target_link_libraries(test_distance_fusion depth_safety_core gtest_main)
+
   catkin_add_gtest(test_sensor_health test/test_sensor_health.cpp)
   target_link_libraries(test_sensor_health depth_safety_core gtest_main)
 
   # Benchmark (not run by the tests): ./cell env rosrun depth_safety bench_robot_filter
   add_executable(bench_robot_filter src/bench/bench_robot_filter.cpp)
   target_link_libraries(bench_robot_filter depth_safety_core ${cell_sim_LIBRARIES})
-  install(TARGETS bench_robot_filter RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+  # Benchmark and accuracy report: ./cell env rosrun depth_safety bench_distance
+  add_executable(bench_distance src/bench/bench_distance.cpp)
+  target_link_libraries(bench_distance depth_safety_core ${cell_sim_LIBRARIES})
+  install(TARGETS bench_robot_filter bench_distance RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 endif()

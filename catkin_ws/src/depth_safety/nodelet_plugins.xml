@@ -5,4 +5,13 @@
   <class name="depth_safety/RobotFilter" type="depth_safety::RobotFilter" base_class_type="nodelet::Nodelet">
     <description>Robot filtering (eq. 5) and camera health (section 6.3) for one camera.</description>
   </class>
+  <class name="depth_safety/Distance" type="depth_safety::Distance" base_class_type="nodelet::Nodelet">
+    <description>Robot-obstacle distance in depth space (eqs. 6-9) for one camera, per frame and per joint state.</description>
+  </class>
+  <class name="depth_safety/DistanceFusion" type="depth_safety::DistanceFusionNodelet" base_class_type="nodelet::Nodelet">
+    <description>Minimum distance over the working cameras, eq. 10 scaling, ISO/TS 15066 S_p, discontinuity check, markers.</description>
+  </class>
+  <class name="depth_safety/LatencyProbe" type="depth_safety::LatencyProbe" base_class_type="nodelet::Nodelet">
+    <description>Measuring tool: time from a depth frame's arrival to the first fused distance using it.</description>
+  </class>
 </library>

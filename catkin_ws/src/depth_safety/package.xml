@@ -4,7 +4,9 @@
   <version>0.1.0</version>
   <description>
     Depth-space safety (paper section 6): REP 118 depth traits, the virtual depth image of the
-    robot (padded meshes rendered at the measured joint angles) and robot filtering (eq. 5).
+    robot (padded meshes rendered at the measured joint angles) and of the static cell, robot
+    filtering (eq. 5), the robot-obstacle distance in depth space (eqs. 6-9, a reference and a
+    fast implementation), its fusion over cameras and the velocity scaling (eq. 10).
   </description>
   <maintainer email="cell-stack@example.com">Cell stack developers</maintainer>
   <license>BSD-3-Clause</license>
@@ -15,6 +17,7 @@
   <depend>opencv</depend>
   <depend>cell_msgs</depend>
   <depend>diagnostic_updater</depend>
+  <depend>geometry_msgs</depend>
   <depend>message_filters</depend>
   <depend>nodelet</depend>
   <depend>pluginlib</depend>
@@ -22,6 +25,7 @@
   <depend>sensor_msgs</depend>
   <depend>tf2_eigen</depend>
   <depend>tf2_ros</depend>
+  <depend>visualization_msgs</depend>
   <test_depend>cell_sim</test_depend>
   <test_depend>rosunit</test_depend>
 

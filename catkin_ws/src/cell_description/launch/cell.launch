@@ -11,6 +11,8 @@
   <arg name="exit_at_end" default="true" doc="shut the manager down when the scenario ends"/>
   <arg name="clouds" default="$(arg rviz)" doc="depth_image_proc point clouds of the inner cameras"/>
   <arg name="filtering" default="true" doc="robot render + filter + health for both inner cameras"/>
+  <arg name="distance" default="$(arg filtering)" doc="distance per inner camera (eqs. 6-9) and their fusion (eq. 10); needs filtering"/>
+  <arg name="depth_config" default="$(find cell_description)/config/depth_safety.yaml" doc="parameters of the depth pipeline"/>
 
   <!-- Everything runs on the simulator's /clock. -->
   <param name="use_sim_time" value="true"/>
@@ -19,6 +21,10 @@
 
   <node pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen" required="true">
     <param name="num_worker_threads" value="4"/>
+    <!-- Image-sized buffers (0.4-0.9 MB, a new message per output) would each be a fresh mmap
+         and a page fault per 4 KB page on first touch; kept in the heap, they are reused. -->
+    <env name="MALLOC_MMAP_THRESHOLD_" value="67108864"/>
+    <env name="MALLOC_TRIM_THRESHOLD_" value="268435456"/>
   </node>
 
   <node pkg="nodelet" type="nodelet" name="simulator" args="load cell_sim/Simulator $(arg manager)" output="screen"
@@ -35,10 +41,18 @@
     <include file="$(find cell_description)/launch/include/robot_filter.launch">
       <arg name="camera" value="kinect_inner_left"/>
       <arg name="manager" value="$(arg manager)"/>
+      <arg name="config" value="$(arg depth_config)"/>
+      <arg name="distance" value="$(arg distance)"/>
     </include>
     <include file="$(find cell_description)/launch/include/robot_filter.launch">
       <arg name="camera" value="kinect_inner_right"/>
       <arg name="manager" value="$(arg manager)"/>
+      <arg name="config" value="$(arg depth_config)"/>
+      <arg name="distance" value="$(arg distance)"/>
+    </include>
+    <include if="$(arg distance)" file="$(find cell_description)/launch/include/distance_fusion.launch">
+      <arg name="manager" value="$(arg manager)"/>
+      <arg name="config" value="$(arg depth_config)"/>
     </include>
   </group>
 

@@ -371,6 +371,8 @@ bool CellSimulator::commandDoor(const std::string& door, bool open)
 
 void CellSimulator::setEmergencyStopButton(bool pressed) { estop_pressed_ = pressed; }
 
+bool CellSimulator::setRenderThreadNice(int nice) { return renderer_->setThreadNice(nice); }
+
 cell_model::LinkPoses CellSimulator::linkPoses() const
 {
   cell_model::JointPositions q;

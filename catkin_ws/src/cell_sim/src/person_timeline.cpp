@@ -103,10 +103,20 @@ PersonInstant PersonTimeline::evaluate(const Phase& phase, double t_s) const
     case PersonAction::Type::Reach:
       if (within)
       {
+        // An arm does not jump: the palm moves from where it hangs to the target (and back at
+        // the end) over kReachMotion_s with a smooth-step profile, peaking near 2 m/s for a
+        // 0.6 m reach (the ISO/TS 15066 hand speed).
+        constexpr double kReachMotion_s = 0.5;
+        const double in = std::min(1.0, dt / kReachMotion_s), back = std::min(1.0, (a.duration_s - dt) / kReachMotion_s);
+        const double x = std::max(0.0, std::min(in, back));
+        const double w = x * x * (3.0 - 2.0 * x);
+        const human_model::Skeleton rest = person_.skeleton(out.body);
         if (a.left)
-          out.body.reach_left = a.target;
+          out.body.reach_left = rest[static_cast<std::size_t>(human_model::Joint::HandLeft)] +
+                                w * (a.target - rest[static_cast<std::size_t>(human_model::Joint::HandLeft)]);
         if (a.right)
-          out.body.reach_right = a.target;
+          out.body.reach_right = rest[static_cast<std::size_t>(human_model::Joint::HandRight)] +
+                                 w * (a.target - rest[static_cast<std::size_t>(human_model::Joint::HandRight)]);
         out.activity = "reaching";
       }
       break;

@@ -153,6 +153,10 @@ void DepthNoiseModel::apply(const cv::Mat& ideal, cv::Mat& out)
     cv::dilate(edges_, near_edge_, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * band + 1, 2 * band + 1)));
   else
     near_edge_ = cv::Mat::zeros(h, w, CV_8UC1);
+  // Flying pixels (mixed depths the driver drops) lie at the true discontinuity, a pixel or two
+  // wide; the jittered band beyond it keeps valid depths of displaced neighbours (a ragged
+  // silhouette). Invalidating the whole band would erase small objects such as hands.
+  cv::dilate(edges_, flying_zone_, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3)));
 
   jittered_.create(h, w, CV_32FC1);
   for (int v = 0; v < h; ++v)
@@ -194,6 +198,7 @@ void DepthNoiseModel::apply(const cv::Mat& ideal, cv::Mat& out)
     const float* up = jittered_.ptr<float>(std::max(v - 1, 0));
     const float* down = jittered_.ptr<float>(std::min(v + 1, h - 1));
     const float y = static_cast<float>((v - intrinsics_.cy) / intrinsics_.fy);
+    const uchar* flying_zone = flying_zone_.ptr<uchar>(v);
     float* o = out.ptr<float>(v);
     for (int u = 0; u < w; ++u)
     {
@@ -204,9 +209,20 @@ void DepthNoiseModel::apply(const cv::Mat& ideal, cv::Mat& out)
       const float zl = row[std::max(u - 1, 0)], zr = row[std::min(u + 1, w - 1)];
       const float zu = up[u], zd = down[u];
       const float limit = jump * z;
-      if (zl == 0.0f || zr == 0.0f || zu == 0.0f || zd == 0.0f || std::abs(zl - z) > limit ||
-          std::abs(zr - z) > limit || std::abs(zu - z) > limit || std::abs(zd - z) > limit)
+      const bool discontinuous = zl == 0.0f || zr == 0.0f || zu == 0.0f || zd == 0.0f || std::abs(zl - z) > limit ||
+                                 std::abs(zr - z) > limit || std::abs(zu - z) > limit || std::abs(zd - z) > limit;
+      if (discontinuous && flying_zone[u])
         continue;  // a flying pixel at a discontinuity: the driver's filters drop it
+      if (discontinuous)
+      {
+        // A jittered silhouette pixel: its depth is a neighbour's; the tangent estimate across
+        // the jump means nothing, so only the distance term of the noise applies.
+        float noisy = z;
+        if (config_.axial_noise)
+          noisy += std::max(0.0f, 1.5f - 0.5f * z + 0.3f * z * z) * 1e-3f * random_.normal();
+        o[u] = noisy;
+        continue;
+      }
       // Surface tangents per pixel step: derivatives of the back-projection (x z, y z, z).
       const float x = ray_x_[static_cast<std::size_t>(u)];
       const float dzdu = 0.5f * (zr - zl), dzdv = 0.5f * (zd - zu);

@@ -108,6 +108,20 @@ TEST(KinectModel, OutOfRangeFlyingPixelsAndGrazingSurfacesAreInvalid)
         ++invalid_far;
   EXPECT_EQ(invalid_far, 0);
 
+  // A hand-sized object (12x12 pixels: 8 cm at 2.5 m) in front of a wall keeps most of its
+  // pixels: only the discontinuity itself is dropped, not the whole jittered band.
+  cv::Mat hand = plane(4.0f);
+  hand(cv::Rect(250, 200, 12, 12)).setTo(2.5f);
+  int hand_valid = 0;
+  for (int i = 0; i < 20; ++i)
+  {
+    model.apply(hand, out);
+    for (int v = 200; v < 212; ++v)
+      for (int u = 250; u < 262; ++u)
+        hand_valid += std::abs(out.at<float>(v, u) - 2.5f) < 0.05f ? 1 : 0;
+  }
+  EXPECT_GT(hand_valid / 20.0, 0.5 * 144) << "a small object must stay visible";
+
   // A plane seen at 85 degrees of incidence: z grows steeply along u.
   cv::Mat grazing(424, 512, CV_32FC1);
   for (int v = 0; v < 424; ++v)

@@ -12,6 +12,10 @@
 
 #include "serial_thread.h"
 
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
 namespace depth_render
 {
 namespace
@@ -119,6 +123,11 @@ public:
   std::size_t meshCount()
   {
     return gl_thread_.call([this] { return mesh_lists_.size(); });
+  }
+
+  bool setThreadNice(int nice)
+  {
+    return gl_thread_.call([nice] { return setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), nice) == 0; });
   }
 
   void render(const PinholeCamera& camera, const Eigen::Isometry3d& world_T_optical,
@@ -343,6 +352,8 @@ std::size_t DepthRenderer::meshCount() const
 {
   return impl_->meshCount();
 }
+
+bool DepthRenderer::setThreadNice(int nice) { return impl_->setThreadNice(nice); }
 
 void DepthRenderer::render(const PinholeCamera& camera, const Eigen::Isometry3d& world_T_optical,
                            const std::vector<Instance>& instances, RenderOutput& out, bool with_labels)

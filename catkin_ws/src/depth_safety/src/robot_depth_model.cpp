@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <array>
+#include <limits>
 #include <map>
 #include <cmath>
+#include <opencv2/imgproc.hpp>
 #include <set>
 #include <stdexcept>
 
@@ -74,28 +76,34 @@ cell_model::TriangleMesh padMesh(const cell_model::TriangleMesh& mesh, const Pad
   return out;
 }
 
-RobotDepthModel::RobotDepthModel(const cell_model::CellModel& model, const std::vector<std::string>& robot_links,
-                                 const std::vector<std::string>& tool_links, const std::string& mount_link,
-                                 const PaddingConfig& padding, int max_width, int max_height)
-  : model_(model), mount_link_(mount_link), renderer_(rendererOptions(max_width, max_height))
+void nearestWithin(const cv::Mat& depth_m, int radius_px, cv::Mat& out)
 {
-  padding.validate();
-  if (!tool_links.empty() && !model_.hasLink(mount_link_))
-    throw cell_model::ModelError("the description has no tool mount link '" + mount_link_ + "'");
-  for (const auto& shape : model_.loadShapes(cell_model::GeometrySet::Collision, robot_links))
-    parts_.push_back({ shape.link, renderer_.addMesh(padMesh(shape.mesh, padding)), shape.origin });
-  for (const auto& shape : model_.loadShapes(cell_model::GeometrySet::Collision, tool_links))
-    tools_.push_back({ shape.link, renderer_.addMesh(padMesh(shape.mesh, padding)), shape.origin });
-  // The joints between the root and any robot link.
-  const std::set<std::string> robot(robot_links.begin(), robot_links.end());
+  CV_Assert(depth_m.type() == CV_32FC1 && radius_px >= 0);
+  if (radius_px == 0)
+  {
+    depth_m.copyTo(out);
+    cv::patchNaNs(out, 0.0);
+    return;
+  }
+  // Erosion is a minimum filter; "nothing" (0) must not win, so it becomes +inf and back.
+  cv::Mat d = depth_m.clone();
+  cv::patchNaNs(d, 0.0);  // REP 118's NaN "nothing" is 0 here
+  d.setTo(std::numeric_limits<float>::infinity(), d <= 0.0f);
+  const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * radius_px + 1, 2 * radius_px + 1));
+  cv::erode(d, out, kernel, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(std::numeric_limits<float>::infinity()));
+  out.setTo(0.0f, out == std::numeric_limits<float>::infinity());
+}
+
+std::vector<std::string> jointsMoving(const cell_model::CellModel& model, const std::vector<std::string>& links)
+{
   std::set<std::string> needed;
-  for (const auto& link : robot_links)
+  for (const auto& link : links)
   {
     std::string child = link;
     for (bool moved = true; moved;)
     {
       moved = false;
-      for (const auto& j : model_.joints())
+      for (const auto& j : model.joints())
         if (j.child_link == child)
         {
           if (j.movable())
@@ -106,11 +114,23 @@ RobotDepthModel::RobotDepthModel(const cell_model::CellModel& model, const std::
         }
     }
   }
-  required_joints_.assign(needed.begin(), needed.end());
+  return std::vector<std::string>(needed.begin(), needed.end());
 }
 
-void RobotDepthModel::render(const depth_render::PinholeCamera& camera, const Eigen::Isometry3d& cell_T_optical,
-                             const cell_model::JointPositions& q, const std::string& mounted_tool, cv::Mat& depth_m)
+RobotParts::RobotParts(const cell_model::CellModel& model, const std::vector<std::string>& robot_links,
+                       const std::vector<std::string>& tool_links, const std::string& mount_link)
+  : model_(model), links_(robot_links), robot_link_count_(robot_links.size()), mount_link_(mount_link)
+{
+  links_.insert(links_.end(), tool_links.begin(), tool_links.end());
+  for (const auto& link : links_)
+    if (!model_.hasLink(link))
+      throw cell_model::ModelError("the description has no link '" + link + "'");
+  if (!tool_links.empty() && !model_.hasLink(mount_link_))
+    throw cell_model::ModelError("the description has no tool mount link '" + mount_link_ + "'");
+  required_joints_ = jointsMoving(model_, robot_links);
+}
+
+void RobotParts::checkJoints(const cell_model::JointPositions& q) const
 {
   for (const auto& joint : required_joints_)
   {
@@ -120,26 +140,91 @@ void RobotDepthModel::render(const depth_render::PinholeCamera& camera, const Ei
     if (!std::isfinite(it->second))
       throw cell_model::ModelError("position of robot joint '" + joint + "' is not finite");
   }
+}
+
+std::vector<Eigen::Isometry3d> RobotParts::poses(const cell_model::JointPositions& q, const std::string& mounted_tool) const
+{
+  if (!mounted_tool.empty() && std::find(links_.begin() + robot_link_count_, links_.end(), mounted_tool) == links_.end())
+    throw cell_model::ModelError("unknown mounted tool '" + mounted_tool + "'");
   // Joints that move no robot link (doors) do not matter here.
-  const cell_model::LinkPoses poses = model_.linkPoses(q, true);
+  const cell_model::LinkPoses all = model_.linkPoses(q, true);
+  std::vector<Eigen::Isometry3d> out;
+  out.reserve(links_.size());
+  for (std::size_t i = 0; i < links_.size(); ++i)
+    out.push_back(isTool(i) && links_[i] == mounted_tool ? all.at(mount_link_) : all.at(links_[i]));
+  return out;
+}
+
+std::vector<Eigen::Isometry3f> RobotParts::motionInCamera(const std::vector<Eigen::Isometry3d>& old_poses,
+                                                          const std::vector<Eigen::Isometry3d>& new_poses,
+                                                          const Eigen::Isometry3d& cell_T_optical)
+{
+  if (old_poses.size() != new_poses.size())
+    throw std::invalid_argument("motionInCamera: pose lists of different sizes");
+  const Eigen::Isometry3d optical_T_cell = cell_T_optical.inverse();
+  std::vector<Eigen::Isometry3f> out;
+  out.reserve(old_poses.size());
+  for (std::size_t i = 0; i < old_poses.size(); ++i)
+    out.push_back((optical_T_cell * new_poses[i] * old_poses[i].inverse() * cell_T_optical).cast<float>());
+  return out;
+}
+
+RobotDepthModel::RobotDepthModel(const cell_model::CellModel& model, const std::vector<std::string>& robot_links,
+                                 const std::vector<std::string>& tool_links, const std::string& mount_link,
+                                 const PaddingConfig& padding, int max_width, int max_height)
+  : parts_info_(model, robot_links, tool_links, mount_link), renderer_(rendererOptions(max_width, max_height))
+{
+  padding.validate();
+  const auto& links = parts_info_.links();
+  for (std::size_t i = 0; i < links.size(); ++i)
+    for (const auto& shape : model.loadShapes(cell_model::GeometrySet::Collision, { links[i] }))
+    {
+      parts_.push_back({ i, shape.link, renderer_.addMesh(padMesh(shape.mesh, padding)), shape.origin });
+      if (parts_info_.isTool(i))
+        parked_tools_.push_back({ i, shape.link, renderer_.addMesh(shape.mesh), shape.origin });
+    }
+  const std::set<std::string> not_background(links.begin(), links.end());
+  std::vector<std::string> background_links;
+  for (const auto& link : model.linkNames())
+    if (!not_background.count(link))
+      background_links.push_back(link);
+  for (const auto& shape : model.loadShapes(cell_model::GeometrySet::Collision, background_links))
+    background_.push_back({ 0, shape.link, renderer_.addMesh(shape.mesh), shape.origin });
+  for (const auto& j : jointsMoving(model, background_links))
+    if (std::find(requiredJoints().begin(), requiredJoints().end(), j) == requiredJoints().end())
+      background_joints_.push_back(j);
+}
+
+void RobotDepthModel::renderBackground(const depth_render::PinholeCamera& camera, const Eigen::Isometry3d& cell_T_optical,
+                                       const cell_model::JointPositions& q, const std::string& mounted_tool, cv::Mat& depth_m)
+{
+  const cell_model::LinkPoses poses = parts_info_.model().linkPoses(q, true);
   std::vector<depth_render::Instance> instances;
-  instances.reserve(parts_.size() + tools_.size());
-  for (const auto& p : parts_)
+  instances.reserve(background_.size() + parked_tools_.size());
+  for (const auto& p : background_)
     instances.push_back({ p.mesh, poses.at(p.link) * p.origin, 1 });
-  if (!mounted_tool.empty())
-  {
-    bool known = false;
-    for (const auto& t : tools_)
-      if (t.link == mounted_tool)
-      {
-        instances.push_back({ t.mesh, poses.at(mount_link_) * t.origin, 1 });
-        known = true;
-      }
-    if (!known)
-      throw cell_model::ModelError("unknown mounted tool '" + mounted_tool + "'");
-  }
+  for (const auto& t : parked_tools_)
+    if (t.link != mounted_tool)
+      instances.push_back({ t.mesh, poses.at(t.link) * t.origin, 1 });
   renderer_.render(camera, cell_T_optical, instances, output_, false);
   output_.depth.copyTo(depth_m);
+}
+
+void RobotDepthModel::render(const depth_render::PinholeCamera& camera, const Eigen::Isometry3d& cell_T_optical,
+                             const cell_model::JointPositions& q, const std::string& mounted_tool, cv::Mat& depth_m,
+                             cv::Mat* link_labels)
+{
+  parts_info_.checkJoints(q);
+  const std::vector<Eigen::Isometry3d> poses = parts_info_.poses(q, mounted_tool);
+  std::vector<depth_render::Instance> instances;
+  instances.reserve(parts_.size());
+  for (const auto& p : parts_)
+    if (!parts_info_.isTool(p.part) || p.link == mounted_tool)
+      instances.push_back({ p.mesh, poses[p.part] * p.origin, static_cast<std::uint16_t>(p.part + 1) });
+  renderer_.render(camera, cell_T_optical, instances, output_, link_labels != nullptr);
+  output_.depth.copyTo(depth_m);
+  if (link_labels)
+    output_.labels.copyTo(*link_labels);
 }
 
 }  // namespace depth_safety

@@ -1,26 +1,28 @@
 <launch>
-  <!-- Robot filtering for one camera in a given manager: RobotRender (the virtual robot depth
-       for each frame) and RobotFilter (eq. 5 and the camera's health).
-       Topics: <camera>/robot_depth/image, <camera>/filtered_depth/image, <camera>/health. -->
+  <!-- The depth-space pipeline of one inner camera in a given manager: RobotRender (the virtual
+       robot and background depth for each frame), RobotFilter (eq. 5 and the camera's health)
+       and Distance (eqs. 6-9, per frame and per joint state). Parameters: config/depth_safety.yaml.
+       Topics: <camera>/robot_depth/image, <camera>/robot_depth/labels,
+       <camera>/background_depth/image, <camera>/filtered_depth/image, <camera>/health,
+       <camera>/distance. -->
   <arg name="camera" default="kinect_inner_left" doc="camera name"/>
   <arg name="manager" default="cell_manager" doc="nodelet manager to load into"/>
-  <arg name="padding_offset_m" default="0.02" doc="robot meshes grown along their normals (m)"/>
-  <arg name="margin_m" default="0.03" doc="how far in front of the virtual robot a pixel must be to count as an obstacle (m)"/>
-  <arg name="max_depth_m" default="4.5" doc="what robot pixels are set to (m)"/>
-  <arg name="min_rate_hz" default="20.0" doc="F_th"/>
-  <arg name="max_invalid_fraction" default="0.3" doc="n_th / pixels"/>
+  <arg name="config" default="$(find cell_description)/config/depth_safety.yaml" doc="pipeline parameters"/>
+  <arg name="distance" default="true" doc="also load the Distance nodelet"/>
 
   <node pkg="nodelet" type="nodelet" name="$(arg camera)_robot_render"
         args="load depth_safety/RobotRender $(arg manager)" output="screen" required="true">
+    <rosparam command="load" file="$(arg config)"/>
     <param name="camera" value="$(arg camera)"/>
-    <param name="padding_offset_m" value="$(arg padding_offset_m)"/>
   </node>
   <node pkg="nodelet" type="nodelet" name="$(arg camera)_robot_filter"
         args="load depth_safety/RobotFilter $(arg manager)" output="screen" required="true">
+    <rosparam command="load" file="$(arg config)"/>
     <param name="camera" value="$(arg camera)"/>
-    <param name="margin_m" value="$(arg margin_m)"/>
-    <param name="max_depth_m" value="$(arg max_depth_m)"/>
-    <param name="min_rate_hz" value="$(arg min_rate_hz)"/>
-    <param name="max_invalid_fraction" value="$(arg max_invalid_fraction)"/>
+  </node>
+  <node if="$(arg distance)" pkg="nodelet" type="nodelet" name="$(arg camera)_distance"
+        args="load depth_safety/Distance $(arg manager)" output="screen" required="true">
+    <rosparam command="load" file="$(arg config)"/>
+    <param name="camera" value="$(arg camera)"/>
   </node>
 </launch>

@@ -170,6 +170,8 @@ public:
   const SimulatorProfile& profile() const { return profile_; }
   /// The calibrated pose of a camera's optical frame in the cell (what TF says).
   const Eigen::Isometry3d& calibratedCameraPose(const std::string& camera) const;
+  /// The niceness of the simulator's render thread (see DepthRenderer::setThreadNice).
+  bool setRenderThreadNice(int nice);
 
 private:
   struct CameraRuntime;

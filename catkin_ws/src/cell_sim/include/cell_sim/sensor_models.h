@@ -62,7 +62,7 @@ private:
   DepthNoiseConfig config_;
   CameraIntrinsics intrinsics_;
   FastRandom random_;
-  cv::Mat jittered_, edges_, near_edge_;
+  cv::Mat jittered_, edges_, near_edge_, flying_zone_;
   static constexpr std::size_t kGrazingBins = 2048;
   std::vector<float> ray_x_;            ///< (u - cx) / fx per column
   std::vector<std::int8_t> lateral_offsets_;  ///< rounded N(0, lateral_noise_px) per 16-bit draw

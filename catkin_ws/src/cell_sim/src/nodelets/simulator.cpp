@@ -33,6 +33,10 @@
 #include <mutex>
 #include <thread>
 
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
 #include "cell_sim/cell_simulator.h"
 
 namespace cell_sim
@@ -105,6 +109,12 @@ private:
     if (!nh.getParam("robot_description", description))
       fail("parameter /robot_description is missing");
     pnh.param("realtime", realtime_, true);
+    pnh.param("nice", nice_, 10);
+    if (nice_ < 0 || nice_ > 19)
+    {
+      NODELET_FATAL("parameter ~nice must be in [0, 19]");
+      throw std::runtime_error("parameter ~nice must be in [0, 19]");
+    }
     pnh.param("lockstep", lockstep_, false);
     pnh.param("lockstep_timeout_s", lockstep_timeout_s_, 10.0);  // how often a lockstep wait is reported
     pnh.param("exit_at_end", exit_at_end_, true);
@@ -303,6 +313,15 @@ private:
   void run()
   {
     using Clock = std::chrono::steady_clock;
+    // The simulator stands in for the world, which costs a real cell's computer nothing: it gives
+    // way to the pipeline it feeds (same process, so per thread: this one and its render thread).
+    if (nice_ > 0)
+    {
+      const bool ok = setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), nice_) == 0;
+      std::lock_guard<std::mutex> lock(sim_mutex_);
+      if (!ok || !sim_->setRenderThreadNice(nice_))
+        NODELET_WARN("simulator: could not lower its threads' priority to nice %d", nice_);
+    }
     if (lockstep_)
       waitForAckPublishers();
     const auto wall_start = Clock::now();
@@ -692,6 +711,7 @@ private:
   std::unique_ptr<CellSimulator> sim_;
   std::mutex sim_mutex_;
   std::thread thread_;
+  int nice_ = 10;
   std::atomic<bool> running_{ false };
   bool realtime_ = true, lockstep_ = false, exit_at_end_ = true;
   double lockstep_timeout_s_ = 10.0, clock_start_s_ = 1000.0, status_period_s_ = 1.0;

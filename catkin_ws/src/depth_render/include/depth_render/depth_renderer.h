@@ -97,6 +97,11 @@ public:
   MeshId addMesh(const cell_model::TriangleMesh& mesh);
   std::size_t meshCount() const;
 
+  /// Sets the scheduling niceness (setpriority, -20..19) of the renderer's GL thread, where
+  /// llvmpipe rasterises when it has no threads of its own. A simulator rendering the world gives
+  /// way to the pipeline it feeds this way. Returns false when the system refuses.
+  bool setThreadNice(int nice);
+
   /// Renders `instances` seen from a camera whose optical frame has pose `world_T_optical`.
   /// Blocks until done; fills `out` (reallocating only when the size changes). Thread-safe:
   /// requests from any thread are executed one at a time on the renderer's own GL thread.

@@ -1,5 +1,7 @@
 // The virtual depth image of the robot (paper section 6.1): the robot's meshes, padded for
-// conservative filtering, placed by forward kinematics and rendered for a pinhole camera.
+// conservative filtering, placed by forward kinematics and rendered for a pinhole camera; and the
+// virtual depth image of the static cell around it (the background), so that the filter leaves
+// only what does not belong in the cell (people, foreign objects) as obstacles.
 #pragma once
 
 #include <Eigen/Geometry>
@@ -24,8 +26,52 @@ struct PaddingConfig
   void validate() const;  ///< throws std::invalid_argument naming the field
 };
 
+/// The minimum of the valid (> 0) depths within `radius_px` pixels (a square window) of each
+/// pixel; 0 where there is none. Used on the background so that a surface edge jittering by a
+/// pixel or two in the real image still lies behind the (nearer) background there.
+void nearestWithin(const cv::Mat& depth_m, int radius_px, cv::Mat& out);
+
 /// A mesh moved outwards along its vertex normals by `offset_m`, then scaled about its centroid.
 cell_model::TriangleMesh padMesh(const cell_model::TriangleMesh& mesh, const PaddingConfig& padding);
+
+/// The robot's parts for the depth-space pipeline: the robot links and the tools that are the
+/// robot while mounted on `mount_link`; where each part is at given joint positions. A part's
+/// index is its link label minus 1 in the virtual images (robot links first, then the tools).
+/// Cheap to copy; no rendering.
+class RobotParts
+{
+public:
+  /// Throws cell_model::ModelError when a link or the mount link is not in the description.
+  RobotParts(const cell_model::CellModel& model, const std::vector<std::string>& robot_links,
+             const std::vector<std::string>& tool_links, const std::string& mount_link);
+
+  const std::vector<std::string>& links() const { return links_; }
+  bool isTool(std::size_t part) const { return part >= robot_link_count_; }
+  /// The joints that move robot links (what `q` must hold).
+  const std::vector<std::string>& requiredJoints() const { return required_joints_; }
+  /// Throws cell_model::ModelError naming a required joint that is missing from `q` or not finite.
+  void checkJoints(const cell_model::JointPositions& q) const;
+  /// cell_T_link of every part (index as links()) at `q`: a mounted tool at the mount link, a
+  /// tool that is not mounted at its parked pose. Throws when `mounted_tool` is not a tool.
+  std::vector<Eigen::Isometry3d> poses(const cell_model::JointPositions& q, const std::string& mounted_tool) const;
+  /// new_T_old of every part in the camera's optical frame, for moveRobotPoints(): how each part
+  /// moved between two sets of poses (as from poses()); `cell_T_optical` places the camera.
+  static std::vector<Eigen::Isometry3f> motionInCamera(const std::vector<Eigen::Isometry3d>& old_poses,
+                                                       const std::vector<Eigen::Isometry3d>& new_poses,
+                                                       const Eigen::Isometry3d& cell_T_optical);
+  const cell_model::CellModel& model() const { return model_; }
+  const std::string& mountLink() const { return mount_link_; }
+
+private:
+  cell_model::CellModel model_;
+  std::vector<std::string> links_;
+  std::size_t robot_link_count_ = 0;
+  std::string mount_link_;
+  std::vector<std::string> required_joints_;
+};
+
+/// The joints that move any of `links` (towards the root of the description).
+std::vector<std::string> jointsMoving(const cell_model::CellModel& model, const std::vector<std::string>& links);
 
 class RobotDepthModel
 {
@@ -41,24 +87,39 @@ public:
   /// and finite, otherwise cell_model::ModelError names it) with `mounted_tool` ("" = none) seen
   /// from a camera whose optical frame has pose `cell_T_optical`. depth_m: CV_32FC1 metres,
   /// 0 where there is no robot, aligned pixel for pixel with the camera.
+  /// `link_labels` (optional): CV_16UC1, 1 + the index in partLinks() of the robot part seen at
+  /// each pixel, 0 where there is no robot.
   void render(const depth_render::PinholeCamera& camera, const Eigen::Isometry3d& cell_T_optical,
-              const cell_model::JointPositions& q, const std::string& mounted_tool, cv::Mat& depth_m);
+              const cell_model::JointPositions& q, const std::string& mounted_tool, cv::Mat& depth_m,
+              cv::Mat* link_labels = nullptr);
+
+  /// Renders the static cell: every link with geometry that is neither a robot link nor a tool
+  /// (cabin, floor, table, part, depot, doors at their positions in `q`, missing joints at 0),
+  /// and the tools that are not mounted, at their parked poses. Exact meshes (no padding).
+  /// depth_m: CV_32FC1 metres, 0 where nothing is hit.
+  void renderBackground(const depth_render::PinholeCamera& camera, const Eigen::Isometry3d& cell_T_optical,
+                        const cell_model::JointPositions& q, const std::string& mounted_tool, cv::Mat& depth_m);
 
   /// The joints that move robot links (what `q` must hold).
-  const std::vector<std::string>& requiredJoints() const { return required_joints_; }
+  const std::vector<std::string>& requiredJoints() const { return parts_info_.requiredJoints(); }
+  /// The joints that move background links (the doors).
+  const std::vector<std::string>& backgroundJoints() const { return background_joints_; }
+  /// The robot's parts: the meaning of the link labels.
+  const RobotParts& parts() const { return parts_info_; }
 
 private:
   struct Part
   {
+    std::size_t part;  // index in parts_info_.links() (unused for the background)
     std::string link;
     depth_render::MeshId mesh;
     Eigen::Isometry3d origin;
   };
-  cell_model::CellModel model_;
-  std::string mount_link_;
-  std::vector<Part> parts_;
-  std::vector<Part> tools_;
-  std::vector<std::string> required_joints_;
+  RobotParts parts_info_;
+  std::vector<Part> parts_;          // robot and tool meshes (padded)
+  std::vector<Part> background_;     // static links (unpadded)
+  std::vector<Part> parked_tools_;   // tools in the background when not mounted (unpadded)
+  std::vector<std::string> background_joints_;
   depth_render::DepthRenderer renderer_;
   depth_render::RenderOutput output_;
 };

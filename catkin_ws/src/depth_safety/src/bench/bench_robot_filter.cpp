@@ -33,14 +33,14 @@ int main(int argc, char** argv)
   cell_model::JointPositions q;
   for (std::size_t i = 0; i < cell_sim::robotAxisNames().size(); ++i)
     q[cell_sim::robotAxisNames()[i]] = sim.controller().state().path.axes[i];
-  cv::Mat virt, filtered(frame.image.size(), frame.image.type());
+  cv::Mat virt, labels, filtered(frame.image.size(), frame.image.type());
   std::vector<double> render_ms, filter_ms;
   RobotFilterStats stats;
   for (int i = 0; i < frames; ++i)
   {
     q["joint_1"] += 1e-4;  // a new pose each frame, as with live joint states
     const auto t0 = std::chrono::steady_clock::now();
-    model.render(camera, sim.calibratedCameraPose("kinect_inner_left"), q, "spindle", virt);
+    model.render(camera, sim.calibratedCameraPose("kinect_inner_left"), q, "spindle", virt, &labels);
     const auto t1 = std::chrono::steady_clock::now();
     stats = filterRobot<std::uint16_t>(frame.image.ptr<std::uint16_t>(), frame.image.step, virt.ptr<float>(), virt.step,
                                        frame.image.cols, frame.image.rows, RobotFilterConfig(), filtered.ptr<std::uint16_t>(),

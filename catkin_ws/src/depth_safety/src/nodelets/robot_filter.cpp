@@ -1,11 +1,13 @@
 // RobotFilter: the real depth image with the robot removed (paper eq. 5), and the camera's
 // health (section 6.3), for one camera.
 //
-// Subscribes: <camera>/depth/image_raw (16UC1 or 32FC1) and <camera>/robot_depth/image (32FC1,
-//             same stamp, from RobotRender).
-// Publishes:  <camera>/filtered_depth/image (the real image's encoding; robot and what is behind
-//             it at max_depth_m), <camera>/health (cell_msgs/SensorHealth, with every frame and
-//             at health_rate_hz from a steady timer), /diagnostics.
+// Subscribes: <camera>/depth/image_raw (16UC1 or 32FC1), <camera>/robot_depth/image and
+//             <camera>/background_depth/image (32FC1, same stamp, from RobotRender, which has
+//             already taken the nearest surface within the lateral margin).
+// Publishes:  <camera>/filtered_depth/image (the real image's encoding; the robot, the static cell
+//             and what is behind them at max_depth_m: what is left are obstacles),
+//             <camera>/health (cell_msgs/SensorHealth, with every frame and at health_rate_hz from
+//             a steady timer), /diagnostics.
 // The health is a fault while any check of SensorHealthMonitor fails, and also when no filtered
 // frame has come out for max_age_s (the render failed, or its input is missing).
 #include <ros/ros.h>
@@ -22,8 +24,11 @@
 #include <memory>
 #include <mutex>
 
+#include "depth_safety/robot_depth_model.h"
 #include "depth_safety/robot_filter.h"
 #include "depth_safety/sensor_health.h"
+
+#include "nodelet_common.h"
 
 namespace depth_safety
 {
@@ -56,8 +61,15 @@ private:
     ros::NodeHandle& pnh = getPrivateNodeHandle();
     if (!pnh.getParam("camera", camera_))
       fail("parameter ~camera is required");
-    double margin = config_.margin_m, max_depth = config_.max_depth_m, health_rate = 10.0;
+    double margin = config_.margin_m, max_depth = config_.max_depth_m, health_rate = 10.0,
+           background_margin = config_.background_margin_m;
     pnh.param("margin_m", margin, margin);
+    pnh.param("background_margin_m", background_margin, background_margin);
+    pnh.param("lateral_margin_px", config_.lateral_margin_px, config_.lateral_margin_px);
+    if (!(background_margin >= 0.0 && background_margin < 0.5))
+      fail("parameter ~background_margin_m must be in [0, 0.5) m");
+    if (config_.lateral_margin_px < 0 || config_.lateral_margin_px > 20)
+      fail("parameter ~lateral_margin_px must be in [0, 20]");
     pnh.param("max_depth_m", max_depth, max_depth);
     pnh.param("min_rate_hz", health_config_.min_rate_hz, health_config_.min_rate_hz);
     pnh.param("max_invalid_fraction", health_config_.max_invalid_fraction, health_config_.max_invalid_fraction);
@@ -79,15 +91,18 @@ private:
       fail(e.what());
     }
     config_.margin_m = static_cast<float>(margin);
+    config_.background_margin_m = static_cast<float>(background_margin);
     config_.max_depth_m = static_cast<float>(max_depth);
 
     filtered_pub_ = nh.advertise<sensor_msgs::Image>(camera_ + "/filtered_depth/image", 5);
     health_pub_ = nh.advertise<cell_msgs::SensorHealth>(camera_ + "/health", 10);
     real_sub_.subscribe(nh, camera_ + "/depth/image_raw", 5);
     virtual_sub_.subscribe(nh, camera_ + "/robot_depth/image", 5);
+    background_sub_.subscribe(nh, camera_ + "/background_depth/image", 5);
     real_sub_.registerCallback(boost::bind(&RobotFilter::onReal, this, boost::placeholders::_1));
-    sync_ = std::make_unique<message_filters::TimeSynchronizer<sensor_msgs::Image, sensor_msgs::Image>>(real_sub_, virtual_sub_, 10);
-    sync_->registerCallback(boost::bind(&RobotFilter::onPair, this, boost::placeholders::_1, boost::placeholders::_2));
+    sync_ = std::make_unique<Sync>(real_sub_, virtual_sub_, background_sub_, 10);
+    sync_->registerCallback(boost::bind(&RobotFilter::onPair, this, boost::placeholders::_1, boost::placeholders::_2,
+                                        boost::placeholders::_3));
     updater_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh);
     updater_->setHardwareID(camera_);
     updater_->add(camera_ + " depth health", this, &RobotFilter::diagnose);
@@ -97,11 +112,7 @@ private:
     });
   }
 
-  [[noreturn]] void fail(const std::string& why)
-  {
-    NODELET_FATAL("%s", why.c_str());
-    throw std::runtime_error(why);
-  }
+  [[noreturn]] void fail(const std::string& why) { failStartup(getName(), why); }
 
   // Every real frame feeds the health, filtered or not.
   void onReal(const sensor_msgs::ImageConstPtr& image)
@@ -135,13 +146,32 @@ private:
     return "";
   }
 
-  void onPair(const sensor_msgs::ImageConstPtr& real, const sensor_msgs::ImageConstPtr& robot)
+  static bool matches(const sensor_msgs::Image& virt, const sensor_msgs::Image& real)
+  {
+    return virt.encoding == "32FC1" && virt.width == real.width && virt.height == real.height && !virt.is_bigendian &&
+           virt.step >= virt.width * 4 && virt.data.size() >= static_cast<std::size_t>(virt.step) * virt.height;
+  }
+
+  // A virtual image as the filter compares it: the nearest surface within the lateral margin.
+  cv::Mat nearestOf(const sensor_msgs::Image& virt) const
+  {
+    const cv::Mat view(static_cast<int>(virt.height), static_cast<int>(virt.width), CV_32FC1,
+                       const_cast<std::uint8_t*>(virt.data.data()), virt.step);
+    cv::Mat out;
+    nearestWithin(view, config_.lateral_margin_px, out);  // NaN is not > 0: "nothing" like 0
+    return out;
+  }
+
+  void onPair(const sensor_msgs::ImageConstPtr& real, const sensor_msgs::ImageConstPtr& robot,
+              const sensor_msgs::ImageConstPtr& background)
   {
     std::string problem = check(*real);
-    if (problem.empty() && (robot->encoding != "32FC1" || robot->width != real->width || robot->height != real->height ||
-                            robot->data.size() < static_cast<std::size_t>(robot->step) * robot->height))
+    if (problem.empty() && !matches(*robot, *real))
       problem = "the virtual robot image (" + robot->encoding + " " + std::to_string(robot->width) + "x" +
                 std::to_string(robot->height) + ") does not match the real one";
+    if (problem.empty() && !matches(*background, *real))
+      problem = "the background image (" + background->encoding + " " + std::to_string(background->width) + "x" +
+                std::to_string(background->height) + ") does not match the real one";
     if (!problem.empty())
     {
       std::lock_guard<std::mutex> lock(mutex_);
@@ -157,15 +187,18 @@ private:
     out->is_bigendian = 0;
     out->step = real->step;
     out->data.resize(real->data.size());
-    const auto* virt = reinterpret_cast<const float*>(robot->data.data());
+    const cv::Mat robot_near = nearestOf(*robot);
+    const float* virt = robot_near.ptr<float>();
+    const auto* back = reinterpret_cast<const float*>(background->data.data());
+    const std::size_t back_step = background->step;
     if (real->encoding == "16UC1")
-      filterRobot<std::uint16_t>(reinterpret_cast<const std::uint16_t*>(real->data.data()), real->step, virt, robot->step,
+      filterRobot<std::uint16_t>(reinterpret_cast<const std::uint16_t*>(real->data.data()), real->step, virt, robot_near.step,
                                  static_cast<int>(real->width), static_cast<int>(real->height), config_,
-                                 reinterpret_cast<std::uint16_t*>(out->data.data()), out->step);
+                                 reinterpret_cast<std::uint16_t*>(out->data.data()), out->step, back, back_step);
     else
-      filterRobot<float>(reinterpret_cast<const float*>(real->data.data()), real->step, virt, robot->step,
+      filterRobot<float>(reinterpret_cast<const float*>(real->data.data()), real->step, virt, robot_near.step,
                          static_cast<int>(real->width), static_cast<int>(real->height), config_,
-                         reinterpret_cast<float*>(out->data.data()), out->step);
+                         reinterpret_cast<float*>(out->data.data()), out->step, back, back_step);
     {
       std::lock_guard<std::mutex> lock(mutex_);
       last_filtered_steady_ = steadyNow();
@@ -228,8 +261,9 @@ private:
   HealthConfig health_config_;
   std::unique_ptr<SensorHealthMonitor> health_;
   ros::Publisher filtered_pub_, health_pub_;
-  message_filters::Subscriber<sensor_msgs::Image> real_sub_, virtual_sub_;
-  std::unique_ptr<message_filters::TimeSynchronizer<sensor_msgs::Image, sensor_msgs::Image>> sync_;
+  message_filters::Subscriber<sensor_msgs::Image> real_sub_, virtual_sub_, background_sub_;
+  using Sync = message_filters::TimeSynchronizer<sensor_msgs::Image, sensor_msgs::Image, sensor_msgs::Image>;
+  std::unique_ptr<Sync> sync_;
   std::unique_ptr<diagnostic_updater::Updater> updater_;
   ros::WallTimer timer_;
   std::mutex mutex_;

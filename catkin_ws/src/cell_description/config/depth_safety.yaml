@@ -1,0 +1,49 @@
+# The depth-space safety pipeline of the inner cameras (paper section 6), one file for every
+# nodelet of it: RobotRender, RobotFilter, Distance (per camera) and DistanceFusion. Each nodelet
+# reads the keys it knows; the launch files load this file into each one's private namespace.
+
+# RobotRender: the virtual robot and background images.
+padding_offset_m: 0.02        # robot meshes grown along their normals (m)
+padding_scale: 1.0
+max_joint_extrapolation_s: 0.02  # a frame may be this much newer than the newest joint state (s)
+
+# RobotFilter: eq. 5 against the robot and the static cell, and the camera's health.
+margin_m: 0.03                # a pixel counts as an obstacle only this far in front of the robot (m)
+background_margin_m: 0.05     # ... and this far in front of the static cell (m)
+lateral_margin_px: 4          # silhouettes jitter sideways: compare with the nearest surface within this (px)
+max_depth_m: 4.5              # what removed pixels are set to (m)
+min_rate_hz: 20.0             # F_th (section 6.3)
+max_invalid_fraction: 0.3     # n_th / pixels
+max_age_s: 0.2                # no frame for this long (steady s) is a fault
+max_repeats: 2                # identical frames in a row before "frozen"
+
+# Distance: eqs. 6-9.
+rho_m: 0.5                    # half side of the surveillance cube (eq. 8)
+occlusion: nearest_on_ray     # nearest_on_ray (default) or robot_depth (the paper's d_f := d_v)
+max_obstacle_depth_m: 4.49    # obstacle pixels are nearer than this (below max_depth_m)
+min_neighbours: 3             # speckle removal: supporting neighbours an obstacle pixel needs
+neighbour_tolerance_m: 0.05
+fill_invalid_px: 2            # invalid pixels this close to an obstacle are taken as the obstacle
+max_frame_age_s: 0.1          # a frame serves the joint-state recomputation this long (data s)
+recompute_on_joint_states: true
+
+# DistanceFusion: the minimum over the working cameras and eq. 10.
+cameras: [kinect_inner_left, kinect_inner_right]
+d_min_m: 0.05
+d_max_m: 0.25
+max_sample_age_s: 0.1         # a camera's distance stays usable this long (steady s)
+max_health_age_s: 0.5
+min_rate_hz_fused: 50.0       # the fused distance comes at least this often, valid or not
+marker_rate_hz: 10.0
+separation:                   # ISO/TS 15066 S_p, always computed and published
+  use_for_d_min: false        # true: d_min in force = max(d_min_m, S_p); rho_m must then exceed S_p
+  human_speed_mps: 1.6
+  reaction_time_s: 0.1
+  stopping_time_s: 0.339      # 20 -> 0 mm/s, table 1
+  intrusion_m: 0.0
+  sensing_uncertainty_m: 0.02
+  robot_uncertainty_m: 0.01
+discontinuity:                # section 6.3: faster than this is a suspected calibration/filter fault
+  max_rate_mps: 4.0
+  tolerance_m: 0.1
+  hold_s: 1.0

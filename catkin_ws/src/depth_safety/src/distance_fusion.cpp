@@ -1,0 +1,204 @@
+#include "depth_safety/distance_fusion.h"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <stdexcept>
+
+namespace depth_safety
+{
+namespace
+{
+
+void requireRange(double value, double lo, double hi, const char* name)
+{
+  if (!(value >= lo && value <= hi))
+    throw std::invalid_argument(std::string(name) + " must be in [" + std::to_string(lo) + ", " + std::to_string(hi) +
+                                "], not " + std::to_string(value));
+}
+
+std::string fmt(double v)
+{
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.3f", v);
+  return buf;
+}
+
+}  // namespace
+
+double velocityScaling(double d, double d_min, double d_max)
+{
+  if (std::isnan(d) || d <= d_min)
+    return 0.0;
+  if (d > d_max)
+    return 1.0;
+  return (d - d_min) / (d_max - d_min);
+}
+
+void SeparationConfig::validate() const
+{
+  requireRange(human_speed_mps, 0.0, 5.0, "separation.human_speed_mps");
+  requireRange(reaction_time_s, 0.0, 2.0, "separation.reaction_time_s");
+  requireRange(stopping_time_s, 0.0, 5.0, "separation.stopping_time_s");
+  requireRange(intrusion_m, 0.0, 2.0, "separation.intrusion_m");
+  requireRange(sensing_uncertainty_m, 0.0, 1.0, "separation.sensing_uncertainty_m");
+  requireRange(robot_uncertainty_m, 0.0, 1.0, "separation.robot_uncertainty_m");
+}
+
+double protectiveSeparation(const SeparationConfig& c, double v_r)
+{
+  v_r = std::max(0.0, std::isfinite(v_r) ? v_r : 0.0);
+  const double stopping_distance = 0.5 * v_r * c.stopping_time_s;  // B
+  return c.human_speed_mps * (c.reaction_time_s + c.stopping_time_s) + v_r * c.reaction_time_s + stopping_distance +
+         c.intrusion_m + c.sensing_uncertainty_m + c.robot_uncertainty_m;
+}
+
+void DiscontinuityConfig::validate() const
+{
+  requireRange(max_rate_mps, 0.1, 100.0, "discontinuity.max_rate_mps");
+  requireRange(tolerance_m, 0.0, 2.0, "discontinuity.tolerance_m");
+  requireRange(hold_s, 0.0, 60.0, "discontinuity.hold_s");
+}
+
+DiscontinuityDetector::DiscontinuityDetector(const DiscontinuityConfig& config, double rho_m) : config_(config), rho_m_(rho_m)
+{
+  config_.validate();
+}
+
+void DiscontinuityDetector::reset()
+{
+  has_last_ = false;
+  last_jump_s_ = -1.0;
+  reason_.clear();
+}
+
+bool DiscontinuityDetector::update(double stamp_s, double distance_m)
+{
+  const double d = std::isfinite(distance_m) ? std::min(distance_m, rho_m_) : rho_m_;
+  if (has_last_ && stamp_s < last_stamp_s_)
+    reset();  // time went backwards (a looping bag)
+  if (has_last_)
+  {
+    const double dt = stamp_s - last_stamp_s_;
+    const double jump = std::abs(d - last_distance_m_);
+    if (jump > config_.max_rate_mps * dt + config_.tolerance_m)
+    {
+      last_jump_s_ = stamp_s;
+      reason_ = "distance jumped " + fmt(jump) + " m (from " + fmt(last_distance_m_) + " to " + fmt(d) + ") in " + fmt(dt) +
+                " s";
+    }
+  }
+  has_last_ = true;
+  last_stamp_s_ = stamp_s;
+  last_distance_m_ = d;
+  return flagged(stamp_s);
+}
+
+void FusionConfig::validate() const
+{
+  if (cameras.empty())
+    throw std::invalid_argument("cameras must name at least one camera");
+  if (std::set<std::string>(cameras.begin(), cameras.end()).size() != cameras.size())
+    throw std::invalid_argument("cameras must be distinct");
+  requireRange(max_sample_age_s, 1e-3, 10.0, "max_sample_age_s");
+  requireRange(max_health_age_s, 1e-3, 10.0, "max_health_age_s");
+  requireRange(d_min_m, 0.0, 2.0, "d_min_m");
+  requireRange(d_max_m, 0.0, 2.0, "d_max_m");
+  if (!(d_min_m < d_max_m))
+    throw std::invalid_argument("d_min_m (" + fmt(d_min_m) + ") must be less than d_max_m (" + fmt(d_max_m) + ")");
+  if (!(d_max_m <= rho_m))
+    throw std::invalid_argument("d_max_m (" + fmt(d_max_m) + ") must not exceed rho_m (" + fmt(rho_m) +
+                                "): beyond rho the distance is unknown");
+  separation.validate();
+  discontinuity.validate();
+}
+
+DistanceFusion::DistanceFusion(const FusionConfig& config) : config_(config)
+{
+  config_.validate();
+  for (std::size_t i = 0; i < config_.cameras.size(); ++i)
+    cameras_.push_back({ false, {}, false, false, "", 0.0, DiscontinuityDetector(config_.discontinuity, config_.rho_m) });
+}
+
+void DistanceFusion::onSample(std::size_t camera, const CameraSample& sample)
+{
+  CameraState& c = cameras_.at(camera);
+  c.has_sample = true;
+  c.sample = sample;
+  if (sample.valid)
+    c.discontinuity.update(sample.stamp_s, sample.distance_m);
+}
+
+void DistanceFusion::onHealth(std::size_t camera, bool ok, const std::string& reason, double arrival_steady_s)
+{
+  CameraState& c = cameras_.at(camera);
+  c.has_health = true;
+  c.health_ok = ok;
+  c.health_reason = reason;
+  c.health_steady_s = arrival_steady_s;
+}
+
+FusedResult DistanceFusion::fuse(double now) const
+{
+  FusedResult r;
+  r.camera_used.assign(cameras_.size(), false);
+  r.protective_distance_m = protectiveSeparation(config_.separation, tcp_speed_mps_);
+  r.d_min_m = config_.separation.use_for_d_min ? std::max(config_.d_min_m, r.protective_distance_m) : config_.d_min_m;
+  r.d_max_m = std::max(config_.d_max_m, r.d_min_m + 1e-3);
+  double oldest = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < cameras_.size(); ++i)
+  {
+    const CameraState& c = cameras_[i];
+    const std::string& name = config_.cameras[i];
+    if (!c.has_health)
+      r.reasons.push_back(name + ": no health report");
+    else if (now - c.health_steady_s > config_.max_health_age_s)
+      r.reasons.push_back(name + ": health report " + fmt(now - c.health_steady_s) + " s old");
+    else if (!c.health_ok)
+      r.reasons.push_back(name + ": unhealthy (" + c.health_reason + ")");
+    else if (!c.has_sample)
+      r.reasons.push_back(name + ": no distance yet");
+    else if (now - c.sample.arrival_steady_s > config_.max_sample_age_s)
+      r.reasons.push_back(name + ": distance " + fmt(now - c.sample.arrival_steady_s) + " s old");
+    else if (!c.sample.valid)
+      r.reasons.push_back(name + ": " + c.sample.reason);
+    else
+    {
+      r.camera_used[i] = true;
+      oldest = std::min(oldest, c.sample.stamp_s);
+      if (c.discontinuity.flagged(c.sample.stamp_s))
+      {
+        r.discontinuity = true;
+        r.discontinuity_reason += (r.discontinuity_reason.empty() ? "" : "; ") + name + ": " + c.discontinuity.reason();
+      }
+      if (r.camera < 0 || c.sample.distance_m < r.distance_m)
+      {
+        r.camera = static_cast<int>(i);
+        r.distance_m = c.sample.distance_m;
+        r.robot_point = c.sample.robot_point;
+        r.obstacle_point = c.sample.obstacle_point;
+        r.robot_link = c.sample.robot_link;
+      }
+    }
+  }
+  r.valid = r.camera >= 0;
+  if (!r.valid)
+  {
+    r.reasons.push_back("no working camera: the distance is unknown");
+    r.distance_m = std::numeric_limits<double>::quiet_NaN();
+    r.alpha = 0.0;
+    r.stamp_s = 0.0;
+    for (const auto& c : cameras_)
+      if (c.has_sample)
+        r.stamp_s = std::max(r.stamp_s, c.sample.stamp_s);
+    return r;
+  }
+  if (!std::isfinite(r.distance_m))
+    r.camera = -1;  // nothing within rho: no camera "saw" it
+  r.stamp_s = oldest;
+  // Nothing within rho says "at least rho": with S_p beyond rho that is not far enough.
+  r.alpha = velocityScaling(std::isfinite(r.distance_m) ? r.distance_m : config_.rho_m, r.d_min_m, r.d_max_m);
+  return r;
+}
+
+}  // namespace depth_safety

@@ -1,0 +1,346 @@
+// Distance: the robot-obstacle distance in depth space (eqs. 6-9) for one camera, computed when a
+// filtered frame arrives and again for every newer joint state (the robot points of the frame's
+// virtual image moved to the new joint angles, against the same obstacles), so that it follows
+// the robot at the joint-state rate (200 Hz), not only at the camera's 30 Hz.
+//
+// Subscribes: <camera>/filtered_depth/image, <camera>/robot_depth/image, <camera>/robot_depth/labels,
+//             <camera>/depth/camera_info (same stamp); joint_states; cell/io (the mounted tool);
+//             TF from the fixed frame to the camera's optical frame.
+// Publishes:  <camera>/distance (cell_msgs/CameraDistance) for every frame and joint state.
+// Nothing reads as "clear" by default: without a usable frame (none yet, malformed, older than
+// max_frame_age_s) every joint state gets an invalid distance that says why.
+#include <ros/ros.h>
+#include <nodelet/nodelet.h>
+#include <pluginlib/class_list_macros.hpp>
+
+#include <cell_msgs/CameraDistance.h>
+#include <cell_msgs/CellIO.h>
+#include <message_filters/subscriber.h>
+#include <message_filters/time_synchronizer.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/Image.h>
+#include <sensor_msgs/JointState.h>
+#include <tf2_eigen/tf2_eigen.h>
+#include <tf2_ros/transform_listener.h>
+
+#include <boost/bind/bind.hpp>
+#include <chrono>
+#include <memory>
+#include <mutex>
+
+#include "depth_safety/depth_distance.h"
+#include "depth_safety/joint_history.h"
+#include "depth_safety/robot_depth_model.h"
+
+#include "nodelet_common.h"
+
+namespace depth_safety
+{
+namespace
+{
+
+bool sameJoints(const cell_model::JointPositions& a, const cell_model::JointPositions& b, const std::vector<std::string>& names)
+{
+  for (const auto& n : names)
+  {
+    const auto ia = a.find(n), ib = b.find(n);
+    if (ia == a.end() || ib == b.end() || ia->second != ib->second)
+      return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+class Distance : public nodelet::Nodelet
+{
+private:
+  void onInit() override
+  {
+    ros::NodeHandle& nh = getNodeHandle();
+    ros::NodeHandle& pnh = getPrivateNodeHandle();
+    std::string description, occlusion;
+    RobotPartsParams robot;
+    if (!pnh.getParam("camera", camera_))
+      fail("parameter ~camera is required");
+    pnh.param<std::string>("fixed_frame", fixed_frame_, "cell");
+    robot.read(pnh);
+    pnh.param("rho_m", config_.rho_m, config_.rho_m);
+    pnh.param<std::string>("occlusion", occlusion, toString(config_.occlusion));
+    double max_obstacle_depth = obstacle_config_.max_depth_m, tolerance = obstacle_config_.neighbour_tolerance_m;
+    pnh.param("max_obstacle_depth_m", max_obstacle_depth, max_obstacle_depth);
+    pnh.param("min_neighbours", obstacle_config_.min_neighbours, obstacle_config_.min_neighbours);
+    pnh.param("neighbour_tolerance_m", tolerance, tolerance);
+    pnh.param("fill_invalid_px", obstacle_config_.fill_invalid_px, obstacle_config_.fill_invalid_px);
+    pnh.param("max_frame_age_s", max_frame_age_s_, 0.1);
+    pnh.param("max_joint_extrapolation_s", max_extrapolation_s_, 0.02);
+    pnh.param("recompute_on_joint_states", recompute_on_joints_, true);
+    obstacle_config_.max_depth_m = static_cast<float>(max_obstacle_depth);
+    obstacle_config_.neighbour_tolerance_m = static_cast<float>(tolerance);
+    if (!(max_frame_age_s_ > 0.0 && max_frame_age_s_ <= 1.0))
+      fail("parameter ~max_frame_age_s must be in (0, 1] s");
+    if (!(max_extrapolation_s_ >= 0.0 && max_extrapolation_s_ < 1.0))
+      fail("parameter ~max_joint_extrapolation_s must be in [0, 1)");
+    try
+    {
+      config_.occlusion = occlusionFromString(occlusion);
+      config_.validate();
+      obstacle_config_.validate();
+    }
+    catch (const std::invalid_argument& e)
+    {
+      fail(std::string("parameter ~") + e.what());
+    }
+    if (!nh.getParam("robot_description", description))
+      fail("parameter /robot_description is missing");
+    try
+    {
+      const auto model = cell_model::CellModel::fromString(description);
+      parts_ = std::make_unique<RobotParts>(model, model.subtreeLinks(robot.root_link), robot.tools, robot.mount_link);
+    }
+    catch (const std::exception& e)
+    {
+      fail(std::string("cannot build the robot model: ") + e.what());
+    }
+    tf_ = std::make_unique<tf2_ros::Buffer>();
+    tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_);
+    pub_ = nh.advertise<cell_msgs::CameraDistance>(camera_ + "/distance", 20);
+    joint_sub_ = nh.subscribe("joint_states", 400, &Distance::onJointState, this, ros::TransportHints().tcpNoDelay());
+    io_sub_ = nh.subscribe("cell/io", 5, &Distance::onCellIO, this);
+    filtered_sub_.subscribe(nh, camera_ + "/filtered_depth/image", 5);
+    robot_sub_.subscribe(nh, camera_ + "/robot_depth/image", 5);
+    labels_sub_.subscribe(nh, camera_ + "/robot_depth/labels", 5);
+    info_sub_.subscribe(nh, camera_ + "/depth/camera_info", 5);
+    sync_ = std::make_unique<Sync>(filtered_sub_, robot_sub_, labels_sub_, info_sub_, 10);
+    sync_->registerCallback(boost::bind(&Distance::onFrame, this, boost::placeholders::_1, boost::placeholders::_2,
+                                        boost::placeholders::_3, boost::placeholders::_4));
+    NODELET_INFO("distance for %s: rho %.2f m, occlusion rule %s, %s", camera_.c_str(), config_.rho_m, toString(config_.occlusion),
+                 recompute_on_joints_ ? "recomputed for every joint state" : "per frame only");
+  }
+
+  [[noreturn]] void fail(const std::string& why) { failStartup(getName(), why); }
+
+  void onCellIO(const cell_msgs::CellIOConstPtr& msg)
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    mounted_tool_ = msg->mounted_tool;
+    io_seen_ = true;
+  }
+
+  static std::string checkImage(const sensor_msgs::Image& image, const std::string& encoding, const char* what)
+  {
+    const std::size_t bytes = image.encoding == "16UC1" ? 2 : 4;
+    if (image.encoding != encoding && !(encoding.empty() && (image.encoding == "16UC1" || image.encoding == "32FC1")))
+      return std::string(what) + " has encoding '" + image.encoding + "'";
+    if (image.is_bigendian || image.width == 0 || image.height == 0 || image.step < image.width * bytes ||
+        image.data.size() < static_cast<std::size_t>(image.step) * image.height)
+      return std::string(what) + " is malformed (" + std::to_string(image.width) + "x" + std::to_string(image.height) + ")";
+    return "";
+  }
+
+  void onFrame(const sensor_msgs::ImageConstPtr& filtered, const sensor_msgs::ImageConstPtr& robot,
+               const sensor_msgs::ImageConstPtr& labels, const sensor_msgs::CameraInfoConstPtr& info)
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    try
+    {
+      std::string problem = checkImage(*filtered, "", "the filtered image");
+      if (problem.empty())
+        problem = checkImage(*robot, "32FC1", "the robot image");
+      if (problem.empty())
+        problem = checkImage(*labels, "16UC1", "the robot labels");
+      if (problem.empty() && (robot->width != filtered->width || robot->height != filtered->height ||
+                              labels->width != filtered->width || labels->height != filtered->height ||
+                              info->width != filtered->width || info->height != filtered->height))
+        problem = "the filtered, robot, label images and camera_info differ in size";
+      if (problem.empty() && !(info->K[0] > 0.0 && info->K[4] > 0.0))
+        problem = "camera_info has no focal lengths";
+      if (!problem.empty())
+        throw std::runtime_error(problem);
+      DepthIntrinsics k;
+      k.width = static_cast<int>(info->width);
+      k.height = static_cast<int>(info->height);
+      k.fx = info->K[0];
+      k.fy = info->K[4];
+      k.cx = info->K[2];
+      k.cy = info->K[5];
+      if (!fast_ || k.width != intrinsics_.width || k.height != intrinsics_.height || k.fx != intrinsics_.fx ||
+          k.fy != intrinsics_.fy || k.cx != intrinsics_.cx || k.cy != intrinsics_.cy)
+      {
+        fast_ = std::make_unique<FastDepthDistance>(k, config_);
+        intrinsics_ = k;
+      }
+      const auto t0 = std::chrono::steady_clock::now();
+      const ObstacleImage obstacles =
+          filtered->encoding == "16UC1"
+              ? obstaclesFromFiltered<std::uint16_t>(reinterpret_cast<const std::uint16_t*>(filtered->data.data()), filtered->step,
+                                                     k.width, k.height, obstacle_config_)
+              : obstaclesFromFiltered<float>(reinterpret_cast<const float*>(filtered->data.data()), filtered->step, k.width,
+                                             k.height, obstacle_config_);
+      fast_->setObstacles(obstacles);
+      const cv::Mat robot_m(k.height, k.width, CV_32FC1, const_cast<std::uint8_t*>(robot->data.data()), robot->step);
+      const cv::Mat labels_m(k.height, k.width, CV_16UC1, const_cast<std::uint8_t*>(labels->data.data()), labels->step);
+      frame_points_ = robotPointsFromImage(robot_m, labels_m);
+      for (const auto& p : frame_points_)
+        if (p.link >= parts_->links().size())
+          throw std::runtime_error("robot label " + std::to_string(p.link + 1) + " names no robot part: " +
+                                   "RobotRender and Distance must share robot_root_link and tools");
+      cell_T_optical_ = tf2::transformToEigen(tf_->lookupTransform(fixed_frame_, filtered->header.frame_id, filtered->header.stamp));
+      if (!io_seen_)
+        throw std::runtime_error("no cell/io yet: the mounted tool is unknown");
+      frame_q_ = joints_.at(filtered->header.stamp.toSec(), max_extrapolation_s_);
+      parts_->checkJoints(frame_q_);
+      frame_tool_ = mounted_tool_;
+      frame_poses_ = parts_->poses(frame_q_, frame_tool_);
+      frame_stamp_ = filtered->header.stamp;
+      frame_id_ = filtered->header.frame_id;
+      have_frame_ = true;
+      const DistanceResult r = fast_->compute(frame_points_);
+      const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      last_q_ = frame_q_;
+      last_result_ = r;
+      last_compute_s_ = seconds;
+      publish(filtered->header.stamp, cell_msgs::CameraDistance::SOURCE_FRAME, r, seconds);
+    }
+    catch (const std::exception& e)
+    {
+      have_frame_ = false;  // the previous frame must not stand in for this one
+      frame_problem_ = e.what();
+      NODELET_ERROR_THROTTLE(1.0, "distance for %s: frame %.3f not used: %s", camera_.c_str(), filtered->header.stamp.toSec(),
+                             e.what());
+      publishInvalid(filtered->header.stamp, cell_msgs::CameraDistance::SOURCE_FRAME, e.what());
+    }
+  }
+
+  void onJointState(const sensor_msgs::JointStateConstPtr& msg)
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::string error;
+    if (!addJointState(joints_, *msg, error))
+    {
+      NODELET_ERROR_THROTTLE(1.0, "distance for %s: joint state ignored: %s", camera_.c_str(), error.c_str());
+      return;
+    }
+    if (!recompute_on_joints_)
+      return;
+    const ros::Time stamp = msg->header.stamp;
+    if (!have_frame_)
+    {
+      publishInvalid(stamp, cell_msgs::CameraDistance::SOURCE_JOINT_STATE,
+                     frame_problem_.empty() ? "no depth frame yet" : "last frame not usable: " + frame_problem_);
+      return;
+    }
+    if (stamp <= frame_stamp_)
+      return;  // the frame's own result is newer
+    if ((stamp - frame_stamp_).toSec() > max_frame_age_s_)
+    {
+      publishInvalid(stamp, cell_msgs::CameraDistance::SOURCE_JOINT_STATE,
+                     "the newest depth frame is " + std::to_string((stamp - frame_stamp_).toSec()) + " s older than the joint state");
+      return;
+    }
+    try
+    {
+      const cell_model::JointPositions q = JointHistory::positions(joints_.newest());
+      parts_->checkJoints(q);
+      if (sameJoints(q, last_q_, parts_->requiredJoints()))
+      {
+        publish(stamp, cell_msgs::CameraDistance::SOURCE_JOINT_STATE, last_result_, 0.0);  // the robot did not move
+        return;
+      }
+      const auto t0 = std::chrono::steady_clock::now();
+      const auto motion = RobotParts::motionInCamera(frame_poses_, parts_->poses(q, frame_tool_), cell_T_optical_);
+      moveRobotPoints(intrinsics_, frame_points_, motion, moved_points_);
+      const DistanceResult r = fast_->compute(moved_points_);
+      const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      last_q_ = q;
+      last_result_ = r;
+      publish(stamp, cell_msgs::CameraDistance::SOURCE_JOINT_STATE, r, seconds);
+    }
+    catch (const std::exception& e)
+    {
+      NODELET_ERROR_THROTTLE(1.0, "distance for %s: joint state %.3f: %s", camera_.c_str(), stamp.toSec(), e.what());
+      publishInvalid(stamp, cell_msgs::CameraDistance::SOURCE_JOINT_STATE, e.what());
+    }
+  }
+
+  cell_msgs::CameraDistancePtr newMessage(const ros::Time& stamp, std::uint8_t source) const
+  {
+    cell_msgs::CameraDistancePtr out(new cell_msgs::CameraDistance);
+    out->header.stamp = stamp;
+    out->header.frame_id = fixed_frame_;
+    out->camera = camera_;
+    out->frame_stamp = frame_stamp_;
+    out->source = source;
+    out->rho_m = config_.rho_m;
+    out->occlusion = toString(config_.occlusion);
+    return out;
+  }
+
+  void publish(const ros::Time& stamp, std::uint8_t source, const DistanceResult& r, double seconds)
+  {
+    cell_msgs::CameraDistancePtr out = newMessage(stamp, source);
+    out->valid = true;
+    out->obstacle_in_region = r.found;
+    out->distance_m = r.distance_m;
+    if (r.found)
+    {
+      out->robot_point = tf2::toMsg(Eigen::Vector3d(cell_T_optical_ * r.robot_point));
+      out->obstacle_point = tf2::toMsg(Eigen::Vector3d(cell_T_optical_ * r.obstacle_point));
+      out->occluded_point = tf2::toMsg(Eigen::Vector3d(cell_T_optical_ * r.occluded_point));
+      out->occluded = r.occluded;
+      out->robot_link = r.robot_link >= 0 && static_cast<std::size_t>(r.robot_link) < parts_->links().size()
+                            ? parts_->links()[r.robot_link]
+                            : "";
+    }
+    out->obstacle_pixels = static_cast<std::uint32_t>(r.obstacle_pixels);
+    out->robot_points = static_cast<std::uint32_t>(r.robot_points);
+    out->compute_time_s = seconds;
+    pub_.publish(out);  // last touch: the message belongs to the subscribers now
+  }
+
+  void publishInvalid(const ros::Time& stamp, std::uint8_t source, const std::string& reason)
+  {
+    cell_msgs::CameraDistancePtr out = newMessage(stamp, source);
+    out->valid = false;
+    out->reason = reason;
+    out->distance_m = std::numeric_limits<double>::quiet_NaN();
+    pub_.publish(out);
+  }
+
+  std::string camera_, fixed_frame_;
+  DistanceConfig config_;
+  ObstacleConfig obstacle_config_;
+  double max_frame_age_s_ = 0.1, max_extrapolation_s_ = 0.02;
+  bool recompute_on_joints_ = true;
+  std::unique_ptr<RobotParts> parts_;
+  std::unique_ptr<tf2_ros::Buffer> tf_;
+  std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
+  ros::Publisher pub_;
+  ros::Subscriber joint_sub_, io_sub_;
+  message_filters::Subscriber<sensor_msgs::Image> filtered_sub_, robot_sub_, labels_sub_;
+  message_filters::Subscriber<sensor_msgs::CameraInfo> info_sub_;
+  using Sync = message_filters::TimeSynchronizer<sensor_msgs::Image, sensor_msgs::Image, sensor_msgs::Image, sensor_msgs::CameraInfo>;
+  std::unique_ptr<Sync> sync_;
+
+  // Everything below is guarded by mutex_.
+  std::mutex mutex_;
+  JointHistory joints_;
+  std::string mounted_tool_;
+  bool io_seen_ = false;
+  DepthIntrinsics intrinsics_;
+  std::unique_ptr<FastDepthDistance> fast_;
+  bool have_frame_ = false;
+  std::string frame_problem_;
+  ros::Time frame_stamp_;
+  std::string frame_id_, frame_tool_;
+  std::vector<RobotPoint> frame_points_, moved_points_;
+  cell_model::JointPositions frame_q_, last_q_;
+  std::vector<Eigen::Isometry3d> frame_poses_;
+  Eigen::Isometry3d cell_T_optical_ = Eigen::Isometry3d::Identity();
+  DistanceResult last_result_;
+  double last_compute_s_ = 0.0;
+};
+
+}  // namespace depth_safety
+
+PLUGINLIB_EXPORT_CLASS(depth_safety::Distance, nodelet::Nodelet)

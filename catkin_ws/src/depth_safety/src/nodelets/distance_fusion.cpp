@@ -1,0 +1,292 @@
+// DistanceFusion: the minimum distance over the working inner cameras, the velocity scaling of
+// eq. 10, the ISO/TS 15066 protective separation distance and the discontinuity check
+// (section 6.3), for the safety manager; rviz markers of the closest pair and the surveillance
+// region.
+//
+// Subscribes: <camera>/distance (cell_msgs/CameraDistance) and <camera>/health (SensorHealth) for
+//             each of ~cameras; robot/status (the TCP speed for S_p).
+// Publishes:  depth_safety/distance (cell_msgs/FusedDistance) on every camera distance, and from a
+//             steady timer at ~min_rate_hz_fused when none comes (then invalid, saying why);
+//             depth_safety/markers (visualization_msgs/MarkerArray) at ~marker_rate_hz; /diagnostics.
+#include <ros/ros.h>
+#include <nodelet/nodelet.h>
+#include <pluginlib/class_list_macros.hpp>
+
+#include <cell_msgs/CameraDistance.h>
+#include <cell_msgs/FusedDistance.h>
+#include <cell_msgs/RobotStatus.h>
+#include <cell_msgs/SensorHealth.h>
+#include <diagnostic_updater/diagnostic_updater.h>
+#include <visualization_msgs/MarkerArray.h>
+
+#include <tf2_eigen/tf2_eigen.h>
+
+#include <boost/function.hpp>
+#include <memory>
+#include <mutex>
+
+#include "depth_safety/distance_fusion.h"
+
+#include "nodelet_common.h"
+
+namespace depth_safety
+{
+namespace
+{
+
+double steadyNow() { return ros::WallTime::now().toSec(); }
+
+Eigen::Vector3d fromMsg(const geometry_msgs::Point& p)
+{
+  Eigen::Vector3d v;
+  tf2::fromMsg(p, v);
+  return v;
+}
+
+std::string joined(const std::vector<std::string>& v)
+{
+  std::string s;
+  for (const auto& x : v)
+    s += (s.empty() ? "" : "; ") + x;
+  return s;
+}
+
+}  // namespace
+
+class DistanceFusionNodelet : public nodelet::Nodelet
+{
+private:
+  void onInit() override
+  {
+    ros::NodeHandle& nh = getNodeHandle();
+    ros::NodeHandle& pnh = getPrivateNodeHandle();
+    FusionConfig c;
+    c.cameras = { "kinect_inner_left", "kinect_inner_right" };
+    pnh.param("cameras", c.cameras, c.cameras);
+    pnh.param("d_min_m", c.d_min_m, c.d_min_m);
+    pnh.param("d_max_m", c.d_max_m, c.d_max_m);
+    pnh.param("rho_m", c.rho_m, c.rho_m);
+    pnh.param("max_sample_age_s", c.max_sample_age_s, c.max_sample_age_s);
+    pnh.param("max_health_age_s", c.max_health_age_s, c.max_health_age_s);
+    pnh.param("separation/use_for_d_min", c.separation.use_for_d_min, c.separation.use_for_d_min);
+    pnh.param("separation/human_speed_mps", c.separation.human_speed_mps, c.separation.human_speed_mps);
+    pnh.param("separation/reaction_time_s", c.separation.reaction_time_s, c.separation.reaction_time_s);
+    pnh.param("separation/stopping_time_s", c.separation.stopping_time_s, c.separation.stopping_time_s);
+    pnh.param("separation/intrusion_m", c.separation.intrusion_m, c.separation.intrusion_m);
+    pnh.param("separation/sensing_uncertainty_m", c.separation.sensing_uncertainty_m, c.separation.sensing_uncertainty_m);
+    pnh.param("separation/robot_uncertainty_m", c.separation.robot_uncertainty_m, c.separation.robot_uncertainty_m);
+    pnh.param("discontinuity/max_rate_mps", c.discontinuity.max_rate_mps, c.discontinuity.max_rate_mps);
+    pnh.param("discontinuity/tolerance_m", c.discontinuity.tolerance_m, c.discontinuity.tolerance_m);
+    pnh.param("discontinuity/hold_s", c.discontinuity.hold_s, c.discontinuity.hold_s);
+    double min_rate = 50.0, marker_rate = 10.0;
+    pnh.param("min_rate_hz_fused", min_rate, min_rate);
+    pnh.param("marker_rate_hz", marker_rate, marker_rate);
+    if (!(min_rate > 0.0 && min_rate <= 1000.0))
+      fail("parameter ~min_rate_hz_fused must be in (0, 1000]");
+    if (!(marker_rate > 0.0 && marker_rate <= 100.0))
+      fail("parameter ~marker_rate_hz must be in (0, 100]");
+    marker_period_s_ = 1.0 / marker_rate;
+    period_s_ = 1.0 / min_rate;
+    try
+    {
+      fusion_ = std::make_unique<DistanceFusion>(c);
+    }
+    catch (const std::invalid_argument& e)
+    {
+      fail(std::string("parameter ~") + e.what());
+    }
+    pub_ = nh.advertise<cell_msgs::FusedDistance>("depth_safety/distance", 50);
+    markers_pub_ = nh.advertise<visualization_msgs::MarkerArray>("depth_safety/markers", 2);
+    for (std::size_t i = 0; i < c.cameras.size(); ++i)
+    {
+      // Never lazy: the fusion is on the safety path.
+      boost::function<void(const cell_msgs::CameraDistanceConstPtr&)> on_distance =
+          [this, i](const cell_msgs::CameraDistanceConstPtr& m) { onDistance(i, m); };
+      boost::function<void(const cell_msgs::SensorHealthConstPtr&)> on_health =
+          [this, i](const cell_msgs::SensorHealthConstPtr& m) { onHealth(i, m); };
+      subs_.push_back(nh.subscribe<cell_msgs::CameraDistance>(c.cameras[i] + "/distance", 20, on_distance,
+                                                              ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay()));
+      subs_.push_back(nh.subscribe<cell_msgs::SensorHealth>(c.cameras[i] + "/health", 10, on_health));
+    }
+    subs_.push_back(nh.subscribe("robot/status", 10, &DistanceFusionNodelet::onStatus, this));
+    updater_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh);
+    updater_->setHardwareID("inner cameras");
+    updater_->add("depth distance fusion", this, &DistanceFusionNodelet::diagnose);
+    timer_ = nh.createWallTimer(ros::WallDuration(1.0 / min_rate), [this](const ros::WallTimerEvent&) { onTimer(); });
+    NODELET_INFO("distance fusion over %zu cameras: d_min %.3f m, d_max %.3f m, S_p %s", c.cameras.size(), c.d_min_m, c.d_max_m,
+                 c.separation.use_for_d_min ? "raises d_min" : "computed, not used");
+  }
+
+  [[noreturn]] void fail(const std::string& why) { failStartup(getName(), why); }
+
+  void onDistance(std::size_t camera, const cell_msgs::CameraDistanceConstPtr& m)
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    CameraSample s;
+    s.stamp_s = m->header.stamp.toSec();
+    s.frame_stamp_s = m->frame_stamp.toSec();
+    s.arrival_steady_s = steadyNow();
+    s.valid = m->valid && (m->obstacle_in_region ? std::isfinite(m->distance_m) && m->distance_m >= 0.0 : true);
+    s.reason = m->valid ? (s.valid ? "" : "malformed distance") : m->reason;
+    s.distance_m = m->obstacle_in_region ? m->distance_m : std::numeric_limits<double>::infinity();
+    s.robot_point = fromMsg(m->robot_point);
+    s.obstacle_point = fromMsg(m->obstacle_point);
+    s.robot_link = m->robot_link;
+    fusion_->onSample(camera, s);
+    frame_stamps_.resize(fusion_->config().cameras.size());
+    frame_stamps_[camera] = m->frame_stamp;
+    last_stamp_ = m->header.stamp;
+    publish(s.arrival_steady_s);
+  }
+
+  void onHealth(std::size_t camera, const cell_msgs::SensorHealthConstPtr& m)
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    fusion_->onHealth(camera, m->ok, joined(m->reasons), steadyNow());
+  }
+
+  void onStatus(const cell_msgs::RobotStatusConstPtr& m)
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    fusion_->onRobotSpeed(m->tcp_speed_mm_s * 1e-3);
+  }
+
+  void onTimer()
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const double now = steadyNow();
+    if (now - last_publish_steady_ >= period_s_)
+      publish(now);
+    updater_->update();
+  }
+
+  void publish(double now)
+  {
+    const FusedResult r = fusion_->fuse(now);
+    last_publish_steady_ = now;
+    last_ = r;
+    const auto& cameras = fusion_->config().cameras;
+    cell_msgs::FusedDistancePtr out(new cell_msgs::FusedDistance);
+    out->header.stamp = r.valid ? ros::Time(r.stamp_s) : last_stamp_;
+    out->header.frame_id = "cell";
+    out->valid = r.valid;
+    out->reasons = r.reasons;
+    out->distance_m = r.distance_m;
+    out->camera = r.camera >= 0 ? cameras[r.camera] : "";
+    out->robot_point = tf2::toMsg(r.robot_point);
+    out->obstacle_point = tf2::toMsg(r.obstacle_point);
+    out->robot_link = r.robot_link;
+    out->alpha = r.alpha;
+    out->d_min_m = r.d_min_m;
+    out->d_max_m = r.d_max_m;
+    out->protective_distance_m = r.protective_distance_m;
+    out->protective_distance_in_use = fusion_->config().separation.use_for_d_min;
+    out->tcp_speed_mm_s = fusion_->tcpSpeedMps() * 1e3;
+    out->discontinuity = r.discontinuity;
+    out->discontinuity_reason = r.discontinuity_reason;
+    out->cameras = cameras;
+    frame_stamps_.resize(cameras.size());
+    for (std::size_t i = 0; i < cameras.size(); ++i)
+    {
+      out->camera_used.push_back(r.camera_used[i]);
+      const CameraSample& s = fusion_->latest(i);
+      out->camera_distances_m.push_back(s.valid ? s.distance_m : std::numeric_limits<double>::quiet_NaN());
+      out->camera_frame_stamps.push_back(frame_stamps_[i]);
+    }
+    if (!r.valid)
+      NODELET_WARN_THROTTLE(2.0, "distance fusion: %s", joined(r.reasons).c_str());
+    if (r.discontinuity)
+      NODELET_WARN_THROTTLE(2.0, "distance fusion: discontinuity: %s", r.discontinuity_reason.c_str());
+    const bool markers = now - last_marker_steady_ >= marker_period_s_ && markers_pub_.getNumSubscribers() > 0;
+    pub_.publish(out);  // last touch
+    if (markers)
+    {
+      last_marker_steady_ = now;
+      publishMarkers(r);
+    }
+  }
+
+  void publishMarkers(const FusedResult& r)
+  {
+    visualization_msgs::MarkerArrayPtr array(new visualization_msgs::MarkerArray);
+    const bool pair = r.valid && std::isfinite(r.distance_m);
+    auto base = [&](int id, int type) {
+      visualization_msgs::Marker m;
+      m.header.frame_id = "cell";
+      m.header.stamp = last_stamp_;
+      m.ns = "depth_distance";
+      m.id = id;
+      m.type = type;
+      m.action = pair ? visualization_msgs::Marker::ADD : visualization_msgs::Marker::DELETE;
+      m.pose.orientation.w = 1.0;
+      // Red at or below d_min, orange up to d_max, green beyond.
+      const bool stop = r.distance_m <= r.d_min_m, slow = r.distance_m <= r.d_max_m;
+      m.color.r = stop || slow ? 1.0f : 0.1f;
+      m.color.g = stop ? 0.1f : (slow ? 0.6f : 0.9f);
+      m.color.b = 0.1f;
+      m.color.a = 1.0f;
+      return m;
+    };
+    visualization_msgs::Marker line = base(0, visualization_msgs::Marker::LINE_LIST);
+    line.scale.x = 0.01;
+    line.points = { tf2::toMsg(r.robot_point), tf2::toMsg(r.obstacle_point) };
+    array->markers.push_back(line);
+    for (int i = 0; i < 2; ++i)
+    {
+      visualization_msgs::Marker sphere = base(1 + i, visualization_msgs::Marker::SPHERE);
+      sphere.pose.position = tf2::toMsg(Eigen::Vector3d(i == 0 ? r.robot_point : r.obstacle_point));
+      sphere.scale.x = sphere.scale.y = sphere.scale.z = 0.04;
+      array->markers.push_back(sphere);
+    }
+    // The surveillance cube (eq. 8) around the closest robot point, axis-aligned in the cell
+    // frame for display (the computation uses the camera's axes).
+    visualization_msgs::Marker cube = base(3, visualization_msgs::Marker::CUBE);
+    cube.pose.position = tf2::toMsg(r.robot_point);
+    cube.scale.x = cube.scale.y = cube.scale.z = 2.0 * fusion_->config().rho_m;
+    cube.color.a = 0.12f;
+    array->markers.push_back(cube);
+    visualization_msgs::Marker text = base(4, visualization_msgs::Marker::TEXT_VIEW_FACING);
+    text.pose.position = tf2::toMsg(Eigen::Vector3d(0.5 * (r.robot_point + r.obstacle_point)));
+    text.pose.position.z += 0.1;
+    text.scale.z = 0.08;
+    char buf[96];
+    std::snprintf(buf, sizeof(buf), "%.3f m (%s) alpha %.2f", r.distance_m,
+                  r.camera >= 0 ? fusion_->config().cameras[r.camera].c_str() : "", r.alpha);
+    text.text = buf;
+    array->markers.push_back(text);
+    markers_pub_.publish(array);
+  }
+
+  void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat)
+  {
+    // Called from onTimer with mutex_ held.
+    if (!last_.valid)
+      stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR, "no working camera: " + joined(last_.reasons));
+    else if (last_.discontinuity)
+      stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "discontinuity: " + last_.discontinuity_reason);
+    else
+      stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "distance from " + std::to_string(
+                                                              std::count(last_.camera_used.begin(), last_.camera_used.end(), true)) +
+                                                              " camera(s)");
+    stat.add("distance_m", last_.distance_m);
+    stat.add("alpha", last_.alpha);
+    stat.add("d_min_m", last_.d_min_m);
+    stat.add("protective_distance_m", last_.protective_distance_m);
+  }
+
+  std::unique_ptr<DistanceFusion> fusion_;
+  ros::Publisher pub_, markers_pub_;
+  std::vector<ros::Subscriber> subs_;
+  std::unique_ptr<diagnostic_updater::Updater> updater_;
+  ros::WallTimer timer_;
+  double period_s_ = 0.02, marker_period_s_ = 0.1;
+  std::mutex mutex_;
+  FusedResult last_;
+  std::vector<ros::Time> frame_stamps_;
+  ros::Time last_stamp_;
+  double last_publish_steady_ = 0.0, last_marker_steady_ = 0.0;
+};
+
+}  // namespace depth_safety
+
+PLUGINLIB_EXPORT_CLASS(depth_safety::DistanceFusionNodelet, nodelet::Nodelet)

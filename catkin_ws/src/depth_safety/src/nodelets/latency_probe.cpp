@@ -1,0 +1,147 @@
+// LatencyProbe (a measuring tool, not part of the safety path): the time from a depth frame's
+// arrival in the manager to the first fused distance that uses it, in steady (wall) time, per
+// camera. Load it into the same manager as the pipeline so that it sees the frame when the
+// pipeline does (intra-process, zero-copy).
+//
+// Subscribes: <camera>/depth/image_raw for each of ~cameras, depth_safety/distance.
+// Publishes:  nothing; logs median, p95, p99 and max every ~report_period_s and at shutdown, and
+//             writes them to ~output_file (YAML) at shutdown when that is set.
+#include <ros/ros.h>
+#include <nodelet/nodelet.h>
+#include <pluginlib/class_list_macros.hpp>
+
+#include <cell_msgs/CameraDistance.h>
+#include <cell_msgs/FusedDistance.h>
+#include <sensor_msgs/Image.h>
+
+#include <algorithm>
+#include <cstring>
+#include <boost/function.hpp>
+#include <fstream>
+#include <map>
+#include <mutex>
+
+namespace depth_safety
+{
+
+class LatencyProbe : public nodelet::Nodelet
+{
+public:
+  ~LatencyProbe() override
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    report(true);
+  }
+
+private:
+  void onInit() override
+  {
+    ros::NodeHandle& nh = getNodeHandle();
+    ros::NodeHandle& pnh = getPrivateNodeHandle();
+    cameras_ = { "kinect_inner_left", "kinect_inner_right" };
+    pnh.param("cameras", cameras_, cameras_);
+    pnh.param<std::string>("output_file", output_file_, "");
+    double period = 5.0;
+    pnh.param("report_period_s", period, period);
+    for (std::size_t i = 0; i < cameras_.size(); ++i)
+    {
+      boost::function<void(const sensor_msgs::ImageConstPtr&)> cb = [this, i](const sensor_msgs::ImageConstPtr& m) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        arrivals_[{ i, m->header.stamp.toNSec() }] = ros::WallTime::now().toSec();
+        while (arrivals_.size() > 200)
+          arrivals_.erase(arrivals_.begin());
+      };
+      subs_.push_back(nh.subscribe<sensor_msgs::Image>(cameras_[i] + "/depth/image_raw", 5, cb));
+      // Stage by stage, for the breakdown.
+      for (const std::string stage : { "/robot_depth/image", "/filtered_depth/image" })
+      {
+        boost::function<void(const sensor_msgs::ImageConstPtr&)> scb = [this, i, stage](const sensor_msgs::ImageConstPtr& m) {
+          stage_(stage, i, m->header.stamp.toNSec());
+        };
+        subs_.push_back(nh.subscribe<sensor_msgs::Image>(cameras_[i] + stage, 5, scb));
+      }
+      boost::function<void(const cell_msgs::CameraDistanceConstPtr&)> dcb = [this, i](const cell_msgs::CameraDistanceConstPtr& m) {
+        if (m->source == cell_msgs::CameraDistance::SOURCE_FRAME)
+          stage_("/distance", i, m->header.stamp.toNSec());
+      };
+      subs_.push_back(nh.subscribe<cell_msgs::CameraDistance>(cameras_[i] + "/distance", 50, dcb));
+    }
+    subs_.push_back(nh.subscribe("depth_safety/distance", 100, &LatencyProbe::onFused, this));
+    timer_ = nh.createWallTimer(ros::WallDuration(period), [this](const ros::WallTimerEvent&) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      report(false);
+    });
+  }
+
+  void stage_(const std::string& stage, std::size_t camera, std::uint64_t stamp)
+  {
+    const double now = ros::WallTime::now().toSec();
+    std::lock_guard<std::mutex> lock(mutex_);
+    const auto a = arrivals_.find({ camera, stamp });
+    if (a != arrivals_.end())
+      stages_ms_[stage].push_back((now - a->second) * 1e3);
+  }
+
+  void onFused(const cell_msgs::FusedDistanceConstPtr& m)
+  {
+    const double now = ros::WallTime::now().toSec();
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (std::size_t c = 0; c < m->cameras.size() && c < m->camera_frame_stamps.size(); ++c)
+    {
+      const auto it = std::find(cameras_.begin(), cameras_.end(), m->cameras[c]);
+      if (it == cameras_.end() || !m->camera_used[c])
+        continue;
+      const auto key = std::make_pair(static_cast<std::size_t>(it - cameras_.begin()), m->camera_frame_stamps[c].toNSec());
+      const auto a = arrivals_.find(key);
+      if (a == arrivals_.end())
+        continue;  // already counted, or never seen
+      latencies_ms_.push_back((now - a->second) * 1e3);
+      arrivals_.erase(a);
+    }
+  }
+
+  void report(bool final)
+  {
+    if (latencies_ms_.empty())
+      return;
+    std::vector<double> v = latencies_ms_;
+    std::sort(v.begin(), v.end());
+    auto q = [&](double p) { return v[std::min(v.size() - 1, static_cast<std::size_t>(p * (v.size() - 1) + 0.5))]; };
+    char line[256];
+    std::snprintf(line, sizeof(line), "frame arrival -> fused distance: %zu frames, median %.2f ms, p95 %.2f ms, p99 %.2f ms, max %.2f ms",
+                  v.size(), q(0.5), q(0.95), q(0.99), v.back());
+    std::string breakdown;
+    for (auto& [stage, values] : stages_ms_)
+    {
+      std::vector<double> w = values;
+      std::sort(w.begin(), w.end());
+      char b[128];
+      std::snprintf(b, sizeof(b), "; %s median %.2f p99 %.2f", stage.c_str(), w[w.size() / 2], w[std::min(w.size() - 1, w.size() * 99 / 100)]);
+      breakdown += b;
+    }
+    std::snprintf(line + std::strlen(line), sizeof(line) - std::strlen(line), "%s", "");
+    if (final)
+      std::fprintf(stderr, "latency_probe: %s (stages after arrival%s)\n", line, breakdown.c_str());
+    else
+      NODELET_INFO("%s", line);
+    if (final && !output_file_.empty())
+    {
+      std::ofstream out(output_file_);
+      out << "frames: " << v.size() << "\nmedian_ms: " << q(0.5) << "\np95_ms: " << q(0.95) << "\np99_ms: " << q(0.99)
+          << "\nmax_ms: " << v.back() << "\n";
+    }
+  }
+
+  std::vector<std::string> cameras_;
+  std::string output_file_;
+  std::vector<ros::Subscriber> subs_;
+  ros::WallTimer timer_;
+  std::mutex mutex_;
+  std::map<std::pair<std::size_t, std::uint64_t>, double> arrivals_;
+  std::vector<double> latencies_ms_;
+  std::map<std::string, std::vector<double>> stages_ms_;
+};
+
+}  // namespace depth_safety
+
+PLUGINLIB_EXPORT_CLASS(depth_safety::LatencyProbe, nodelet::Nodelet)

@@ -1,0 +1,201 @@
+// Fusion over cameras, eq. 10, ISO/TS 15066 S_p, the discontinuity detector, the joint history.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "depth_safety/distance_fusion.h"
+#include "depth_safety/joint_history.h"
+
+using namespace depth_safety;
+
+namespace
+{
+
+FusionConfig twoCameras()
+{
+  FusionConfig c;
+  c.cameras = { "left", "right" };
+  return c;
+}
+
+CameraSample sample(double stamp, double distance, double arrival, bool valid = true)
+{
+  CameraSample s;
+  s.stamp_s = stamp;
+  s.frame_stamp_s = stamp;
+  s.arrival_steady_s = arrival;
+  s.valid = valid;
+  s.reason = valid ? "" : "no frame";
+  s.distance_m = distance;
+  return s;
+}
+
+}  // namespace
+
+TEST(VelocityScaling, IsEquation10)
+{
+  EXPECT_DOUBLE_EQ(velocityScaling(0.0, 0.05, 0.25), 0.0);
+  EXPECT_DOUBLE_EQ(velocityScaling(0.05, 0.05, 0.25), 0.0);
+  EXPECT_DOUBLE_EQ(velocityScaling(0.15, 0.05, 0.25), 0.5);
+  EXPECT_DOUBLE_EQ(velocityScaling(0.25, 0.05, 0.25), 1.0);
+  EXPECT_DOUBLE_EQ(velocityScaling(0.3, 0.05, 0.25), 1.0);
+  EXPECT_DOUBLE_EQ(velocityScaling(INFINITY, 0.05, 0.25), 1.0);
+  EXPECT_DOUBLE_EQ(velocityScaling(NAN, 0.05, 0.25), 0.0) << "unknown is not far";
+}
+
+TEST(ProtectiveSeparation, IsTheConstantSpeedFormula)
+{
+  SeparationConfig c;
+  // At rest: v_h (T_R + T_S) + Z_d + Z_r.
+  EXPECT_NEAR(protectiveSeparation(c, 0.0), 1.6 * (0.1 + 0.339) + 0.03, 1e-12);
+  // At 0.25 m/s: + v_r T_R + v_r T_S / 2.
+  EXPECT_NEAR(protectiveSeparation(c, 0.25), 1.6 * 0.439 + 0.25 * 0.1 + 0.25 * 0.339 / 2 + 0.03, 1e-12);
+  EXPECT_DOUBLE_EQ(protectiveSeparation(c, NAN), protectiveSeparation(c, 0.0));
+  c.human_speed_mps = -1;
+  EXPECT_THROW(c.validate(), std::invalid_argument);
+}
+
+TEST(DistanceFusion, MinimumOverWorkingCamerasSaysWhich)
+{
+  DistanceFusion f(twoCameras());
+  f.onHealth(0, true, "", 0.0);
+  f.onHealth(1, true, "", 0.0);
+  f.onSample(0, sample(1.0, 0.30, 0.0));
+  f.onSample(1, sample(1.0, 0.12, 0.0));
+  FusedResult r = f.fuse(0.01);
+  ASSERT_TRUE(r.valid);
+  EXPECT_DOUBLE_EQ(r.distance_m, 0.12);
+  EXPECT_EQ(r.camera, 1);
+  EXPECT_NEAR(r.alpha, (0.12 - 0.05) / 0.2, 1e-12);
+  EXPECT_EQ(r.camera_used, (std::vector<bool>{ true, true }));
+  // The right camera turns unhealthy: only the left one counts.
+  f.onHealth(1, false, "frame rate 10 Hz", 0.02);
+  r = f.fuse(0.03);
+  EXPECT_DOUBLE_EQ(r.distance_m, 0.30);
+  EXPECT_EQ(r.camera, 0);
+  EXPECT_EQ(r.camera_used, (std::vector<bool>{ true, false }));
+  ASSERT_FALSE(r.reasons.empty());
+  EXPECT_NE(r.reasons[0].find("frame rate"), std::string::npos);
+}
+
+TEST(DistanceFusion, NothingUsableIsInvalidNeverClear)
+{
+  DistanceFusion f(twoCameras());
+  FusedResult r = f.fuse(0.0);
+  EXPECT_FALSE(r.valid) << "no health, no samples";
+  EXPECT_EQ(r.alpha, 0.0);
+  EXPECT_TRUE(std::isnan(r.distance_m));
+  f.onHealth(0, true, "", 0.0);
+  f.onHealth(1, true, "", 0.0);
+  f.onSample(0, sample(1.0, INFINITY, 0.0));
+  f.onSample(1, sample(1.0, INFINITY, 0.0, false));
+  r = f.fuse(0.05);
+  ASSERT_TRUE(r.valid) << "the left camera sees nothing within rho: that is a valid answer";
+  EXPECT_TRUE(std::isinf(r.distance_m));
+  EXPECT_EQ(r.camera, -1);
+  EXPECT_DOUBLE_EQ(r.alpha, 1.0);
+  // Stale sample (steady time) and stale health.
+  r = f.fuse(0.2);
+  EXPECT_FALSE(r.valid);
+  f.onSample(0, sample(1.2, 0.4, 0.6));
+  r = f.fuse(0.61);
+  EXPECT_FALSE(r.valid) << "health 0.61 s old";
+}
+
+TEST(DistanceFusion, DiscontinuityIsFlaggedAndTheStricterValueKept)
+{
+  DistanceFusion f(twoCameras());
+  f.onHealth(0, true, "", 0.0);
+  f.onHealth(1, true, "", 0.0);
+  double t = 1.0;
+  for (int i = 0; i < 10; ++i, t += 1.0 / 30)
+  {
+    f.onSample(0, sample(t, 0.40 - 0.01 * i, 0.0));  // 0.3 m/s approach: plausible
+    f.onSample(1, sample(t, INFINITY, 0.0));
+  }
+  FusedResult r = f.fuse(0.0);
+  EXPECT_FALSE(r.discontinuity);
+  // The left distance jumps from 0.31 to 0.02 in one frame (8.7 m/s).
+  f.onSample(0, sample(t, 0.02, 0.0));
+  r = f.fuse(0.0);
+  EXPECT_TRUE(r.discontinuity);
+  EXPECT_NE(r.discontinuity_reason.find("left"), std::string::npos);
+  EXPECT_DOUBLE_EQ(r.distance_m, 0.02) << "the stricter value stays";
+  // Held for hold_s of data time, then cleared.
+  f.onSample(0, sample(t + 0.5, 0.03, 0.0));
+  EXPECT_TRUE(f.fuse(0.0).discontinuity);
+  f.onSample(0, sample(t + 1.2, 0.04, 0.0));
+  EXPECT_FALSE(f.fuse(0.0).discontinuity);
+}
+
+TEST(DiscontinuityDetector, EnteringTheRegionAtItsBoundaryIsNoJump)
+{
+  DiscontinuityDetector d(DiscontinuityConfig(), 0.5);
+  EXPECT_FALSE(d.update(0.0, INFINITY));
+  EXPECT_FALSE(d.update(0.033, 0.45)) << "from rho to 0.45";
+  EXPECT_FALSE(d.update(0.066, 0.35));
+  EXPECT_FALSE(d.update(0.1, 0.25));
+  EXPECT_TRUE(d.update(0.133, INFINITY)) << "0.25 -> nothing within rho (0.5) in one frame: 0.25 m > 4 m/s * 33 ms + 0.1 m";
+  d.reset();
+  EXPECT_FALSE(d.update(0.0, INFINITY));
+  EXPECT_TRUE(d.update(0.033, 0.05)) << "appearing 5 cm from the robot";
+  EXPECT_FALSE(d.update(-1.0, 0.05)) << "time going backwards restarts";
+}
+
+TEST(FusionConfig, RejectsBadValuesNamingThem)
+{
+  FusionConfig c = twoCameras();
+  c.d_min_m = 0.3;
+  try
+  {
+    c.validate();
+    FAIL();
+  }
+  catch (const std::invalid_argument& e)
+  {
+    EXPECT_NE(std::string(e.what()).find("d_min_m"), std::string::npos);
+  }
+  c = twoCameras();
+  c.d_max_m = 0.6;
+  EXPECT_THROW(c.validate(), std::invalid_argument);
+  c = twoCameras();
+  c.cameras = { "a", "a" };
+  EXPECT_THROW(c.validate(), std::invalid_argument);
+  c = twoCameras();
+  c.max_sample_age_s = 0.0;
+  EXPECT_THROW(DistanceFusion f(c), std::invalid_argument);
+}
+
+TEST(DistanceFusion, ProtectiveDistanceRaisesDMinWhenEnabled)
+{
+  FusionConfig c = twoCameras();
+  c.rho_m = 1.0;
+  DistanceFusion off(c);
+  off.onRobotSpeed(0.25);
+  EXPECT_DOUBLE_EQ(off.fuse(0.0).d_min_m, 0.05);
+  EXPECT_GT(off.fuse(0.0).protective_distance_m, 0.7) << "always computed";
+  c.separation.use_for_d_min = true;
+  DistanceFusion on(c);
+  on.onRobotSpeed(0.25);
+  on.onHealth(0, true, "", 0.0);
+  on.onHealth(1, true, "", 0.0);
+  on.onSample(0, sample(1.0, 0.6, 0.0));
+  const FusedResult r = on.fuse(0.0);
+  EXPECT_DOUBLE_EQ(r.d_min_m, r.protective_distance_m);
+  EXPECT_EQ(r.alpha, 0.0) << "0.6 m is inside S_p";
+}
+
+TEST(JointHistory, InterpolatesAndRefusesWhatItCannotKnow)
+{
+  JointHistory h;
+  EXPECT_THROW(h.at(0.0, 0.1), std::runtime_error);
+  h.add({ 1.0, { "a", "b" }, { 0.0, 1.0 } });
+  h.add({ 1.1, { "a", "b" }, { 1.0, 1.0 } });
+  EXPECT_NEAR(h.at(1.025, 0.0).at("a"), 0.25, 1e-12);
+  EXPECT_NEAR(h.at(1.11, 0.02).at("a"), 1.0, 1e-12);
+  EXPECT_THROW(h.at(1.2, 0.02), std::runtime_error);
+  EXPECT_THROW(h.at(0.9, 0.02), std::runtime_error);
+  EXPECT_THROW(h.add({ 1.2, { "a" }, { 0.0, 1.0 } }), std::invalid_argument);
+  h.add({ 0.5, { "a" }, { 7.0 } });  // time went backwards
+  EXPECT_NEAR(h.at(0.5, 0.0).at("a"), 7.0, 1e-12);
+}
