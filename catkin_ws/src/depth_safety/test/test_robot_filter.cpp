@@ -10,6 +10,7 @@
 #include "cell_sim/cell_simulator.h"
 #include "depth_safety/robot_depth_model.h"
 #include "depth_safety/robot_filter.h"
+#include "sim_depth_pipeline.h"
 
 using namespace depth_safety;
 namespace fs = std::filesystem;
@@ -17,19 +18,11 @@ namespace fs = std::filesystem;
 namespace
 {
 
-const std::string& package()
-{
-  static const std::string dir = cell_model::findPackagePath("cell_description");
-  return dir;
-}
+using depth_safety::testing::simAxes;
 
-const cell_model::CellModel& cell()
-{
-  static const cell_model::CellModel model = cell_model::CellModel::fromFile(package() + "/urdf/cell.urdf");
-  return model;
-}
-
-const std::vector<std::string> kTools{ "spindle", "fluidjet_lance", "qa_head" };
+const std::string& package() { return depth_safety::testing::cellPackage(); }
+const cell_model::CellModel& cell() { return depth_safety::testing::cellModel(); }
+const std::vector<std::string>& kTools = depth_safety::testing::toolLinks();
 
 RobotDepthModel makeModel(const PaddingConfig& padding)
 {
@@ -39,14 +32,6 @@ RobotDepthModel makeModel(const PaddingConfig& padding)
 depth_render::PinholeCamera pinhole(const cell_sim::CameraConfig& c)
 {
   return { c.intrinsics.width, c.intrinsics.height, c.intrinsics.fx, c.intrinsics.fy, c.intrinsics.cx, c.intrinsics.cy, 0.2, 8.0 };
-}
-
-cell_model::JointPositions axes(const cell_sim::CellSimulator& sim)
-{
-  cell_model::JointPositions q;
-  for (std::size_t i = 0; i < cell_sim::robotAxisNames().size(); ++i)
-    q[cell_sim::robotAxisNames()[i]] = sim.controller().state().path.axes[i];
-  return q;
 }
 
 }  // namespace
@@ -118,7 +103,7 @@ TEST(RobotDepthModel, AgreesWithTheSimulatorsRobotWithin1mm)
     for (const auto& frame : out.depth_frames)
     {
       const auto& config = frame.camera == "kinect_inner_left" ? sensors.cameras[0] : sensors.cameras[1];
-      model.render(pinhole(config), frame.true_pose, axes(sim), scenario.robot.tool, virt);
+      model.render(pinhole(config), frame.true_pose, simAxes(sim), scenario.robot.tool, virt);
       for (int v = 0; v < virt.rows; ++v)
         for (int u = 0; u < virt.cols; ++u)
         {
@@ -151,7 +136,7 @@ TEST(RobotFilter, RemovesTheRobotAndKeepsThePerson)
     {
       const auto& c = frame.camera == "kinect_inner_left" ? sensors.cameras[0] : sensors.cameras[1];
       // The pipeline knows only the calibrated pose (TF), not the true one.
-      model.render(pinhole(c), sim.calibratedCameraPose(frame.camera), axes(sim), scenario.robot.tool, virt);
+      model.render(pinhole(c), sim.calibratedCameraPose(frame.camera), simAxes(sim), scenario.robot.tool, virt);
       filtered.create(frame.image.size(), frame.image.type());
       filterRobot<std::uint16_t>(frame.image.ptr<std::uint16_t>(), frame.image.step, virt.ptr<float>(), virt.step,
                                  frame.image.cols, frame.image.rows, config, filtered.ptr<std::uint16_t>(), filtered.step);
@@ -213,7 +198,7 @@ TEST(RobotFilter, RemovesTheRobotOverItsWholeProgramInAnEmptyCell)
     for (const auto& frame : out.depth_frames)
     {
       const auto& c = frame.camera == "kinect_inner_left" ? sensors.cameras[0] : sensors.cameras[1];
-      model.render(pinhole(c), sim.calibratedCameraPose(frame.camera), axes(sim), scenario.robot.tool, virt);
+      model.render(pinhole(c), sim.calibratedCameraPose(frame.camera), simAxes(sim), scenario.robot.tool, virt);
       filtered.create(frame.image.size(), frame.image.type());
       filterRobot<std::uint16_t>(frame.image.ptr<std::uint16_t>(), frame.image.step, virt.ptr<float>(), virt.step,
                                  frame.image.cols, frame.image.rows, RobotFilterConfig(), filtered.ptr<std::uint16_t>(), filtered.step);
