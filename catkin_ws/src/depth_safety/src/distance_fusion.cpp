@@ -60,6 +60,11 @@ void DiscontinuityConfig::validate() const
   requireRange(hold_s, 0.0, 60.0, "discontinuity.hold_s");
 }
 
+namespace
+{
+constexpr double kRestartAfterStepBack_s = 1.0;
+}
+
 DiscontinuityDetector::DiscontinuityDetector(const DiscontinuityConfig& config, double rho_m) : config_(config), rho_m_(rho_m)
 {
   config_.validate();
@@ -75,11 +80,13 @@ void DiscontinuityDetector::reset()
 bool DiscontinuityDetector::update(double stamp_s, double distance_m)
 {
   const double d = std::isfinite(distance_m) ? std::min(distance_m, rho_m_) : rho_m_;
-  if (has_last_ && stamp_s < last_stamp_s_)
-    reset();  // time went backwards (a looping bag)
+  // A camera's frame result is stamped with the frame and may arrive after results for newer
+  // joint states: small reorderings are normal. Only a large step back (a looping bag) restarts.
+  if (has_last_ && stamp_s < last_stamp_s_ - kRestartAfterStepBack_s)
+    reset();
   if (has_last_)
   {
-    const double dt = stamp_s - last_stamp_s_;
+    const double dt = std::abs(stamp_s - last_stamp_s_);
     const double jump = std::abs(d - last_distance_m_);
     if (jump > config_.max_rate_mps * dt + config_.tolerance_m)
     {
@@ -88,8 +95,8 @@ bool DiscontinuityDetector::update(double stamp_s, double distance_m)
                 " s";
     }
   }
+  last_stamp_s_ = has_last_ ? std::max(stamp_s, last_stamp_s_) : stamp_s;
   has_last_ = true;
-  last_stamp_s_ = stamp_s;
   last_distance_m_ = d;
   return flagged(stamp_s);
 }

@@ -142,6 +142,17 @@ TEST(DiscontinuityDetector, EnteringTheRegionAtItsBoundaryIsNoJump)
   EXPECT_FALSE(d.update(-1.0, 0.05)) << "time going backwards restarts";
 }
 
+TEST(DiscontinuityDetector, FrameResultsArrivingAfterNewerJointStatesStillCount)
+{
+  // Joint-state results at 3.000 and 3.005 s (nothing within rho), then the frame of 3.001 s,
+  // processed meanwhile, says 0.026 m: the calibration fault of a knocked camera.
+  DiscontinuityDetector d(DiscontinuityConfig(), 0.5);
+  EXPECT_FALSE(d.update(3.000, INFINITY));
+  EXPECT_FALSE(d.update(3.005, INFINITY));
+  EXPECT_TRUE(d.update(3.001, 0.026));
+  EXPECT_TRUE(d.flagged(3.010));
+}
+
 TEST(FusionConfig, RejectsBadValuesNamingThem)
 {
   FusionConfig c = twoCameras();
