@@ -47,6 +47,7 @@ public:
     fused_sub_ = nh_.subscribe<cell_msgs::FusedDistance>("depth_safety/distance", 100, [this](const cell_msgs::FusedDistanceConstPtr& m) {
       std::lock_guard<std::mutex> lock(mutex_);
       fused_ = m;
+      all_fused_.push_back(m);
     });
     const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(30.0);
     while ((filtered_pub_.getNumSubscribers() == 0 || joint_pub_.getNumSubscribers() == 0 || distance_sub_.getNumPublishers() == 0 ||
@@ -128,6 +129,13 @@ public:
     std::lock_guard<std::mutex> lock(mutex_);
     distances_.clear();
     fused_.reset();
+    all_fused_.clear();
+  }
+
+  std::vector<cell_msgs::FusedDistanceConstPtr> allFused()
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return all_fused_;
   }
 
   std::vector<cell_msgs::CameraDistanceConstPtr> distances()
@@ -162,6 +170,7 @@ private:
   std::mutex mutex_;
   std::vector<cell_msgs::CameraDistanceConstPtr> distances_;
   cell_msgs::FusedDistanceConstPtr fused_;
+  std::vector<cell_msgs::FusedDistanceConstPtr> all_fused_;
 };
 
 Harness& harness()
@@ -228,12 +237,20 @@ TEST(DistanceContract, KnownGeometryPerFrameAndPerJointState)
   EXPECT_EQ(f.obstacle_pixels, 20u * 60u);
   EXPECT_EQ(f.robot_points, 60u * 60u);
   EXPECT_GT(from_joints, 5);
-  const auto fused = h.fused();
-  ASSERT_TRUE(fused);
-  ASSERT_TRUE(fused->valid) << (fused->reasons.empty() ? "" : fused->reasons[0]);
+  // The fused distance while the camera's distances keep coming (the fusion's own timer later
+  // reports them stale: that is the next test's business).
+  cell_msgs::FusedDistanceConstPtr fused;
+  for (const auto& m : h.allFused())
+    if (m->valid)
+      fused = m;
+  ASSERT_TRUE(fused) << "no valid fused distance";
   EXPECT_NEAR(fused->distance_m, kExpected, 1e-6);
   EXPECT_EQ(fused->camera, kCamera);
   EXPECT_NEAR(fused->alpha, (kExpected - 0.05) / 0.2, 1e-6);
+  // Once the camera's distances stop, the fused distance goes invalid by itself (steady time).
+  ros::WallDuration(0.3).sleep();
+  ASSERT_TRUE(h.fused());
+  EXPECT_FALSE(h.fused()->valid);
 }
 
 TEST(DistanceContract, StaleFrameUnhealthyCameraBadLabelsAreNeverClear)
