@@ -16,6 +16,10 @@ string occlusion                  # occlusion rule: robot_depth (the paper's) or
 geometry_msgs/Point robot_point   # closest robot point, fixed frame, m
 geometry_msgs/Point obstacle_point  # closest obstacle point as measured, fixed frame, m
 geometry_msgs/Point occluded_point  # where the occlusion rule put it (= obstacle_point if not moved)
+geometry_msgs/Point robot_point_camera     # the same three in the camera's optical frame
+geometry_msgs/Point obstacle_point_camera  # (header.frame_id of the depth frame: frame_id)
+geometry_msgs/Point occluded_point_camera
+string frame_id                   # the camera's optical frame
 bool occluded
 string robot_link                 # the robot link (or mounted tool) that is closest
 uint32 obstacle_pixels            # obstacle pixels of the frame (each one is considered)

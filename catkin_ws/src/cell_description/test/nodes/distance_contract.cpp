@@ -233,6 +233,10 @@ TEST(DistanceContract, KnownGeometryPerFrameAndPerJointState)
   EXPECT_NEAR(f.distance_m, kExpected, 1e-6);
   EXPECT_EQ(f.header.stamp, tf);
   EXPECT_EQ(f.header.frame_id, "cell");
+  EXPECT_EQ(f.frame_id, kCamera + "_depth_optical_frame");
+  // In the optical frame: the robot's edge column 259 and the obstacle's column 270 at 2 m.
+  EXPECT_NEAR(f.robot_point_camera.z, 2.0, 1e-6);
+  EXPECT_NEAR(f.obstacle_point_camera.x - f.robot_point_camera.x, kExpected, 1e-6);
   EXPECT_FALSE(f.robot_link.empty());
   EXPECT_EQ(f.obstacle_pixels, 20u * 60u);
   EXPECT_EQ(f.robot_points, 60u * 60u);

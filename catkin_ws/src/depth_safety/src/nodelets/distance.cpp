@@ -270,6 +270,7 @@ private:
     out->header.frame_id = fixed_frame_;
     out->camera = camera_;
     out->frame_stamp = frame_stamp_;
+    out->frame_id = frame_id_;
     out->source = source;
     out->rho_m = config_.rho_m;
     out->occlusion = toString(config_.occlusion);
@@ -287,6 +288,9 @@ private:
       out->robot_point = tf2::toMsg(Eigen::Vector3d(cell_T_optical_ * r.robot_point));
       out->obstacle_point = tf2::toMsg(Eigen::Vector3d(cell_T_optical_ * r.obstacle_point));
       out->occluded_point = tf2::toMsg(Eigen::Vector3d(cell_T_optical_ * r.occluded_point));
+      out->robot_point_camera = tf2::toMsg(r.robot_point);
+      out->obstacle_point_camera = tf2::toMsg(r.obstacle_point);
+      out->occluded_point_camera = tf2::toMsg(r.occluded_point);
       out->occluded = r.occluded;
       out->robot_link = r.robot_link >= 0 && static_cast<std::size_t>(r.robot_link) < parts_->links().size()
                             ? parts_->links()[r.robot_link]
