@@ -351,7 +351,8 @@ void FastDepthDistance::setObstacles(const ObstacleImage& obstacles)
       if (block_of[b] < 0)
       {
         block_of[b] = static_cast<int>(blocks_.size());
-        blocks_.push_back(Block{ tile.box, {} });
+        blocks_.emplace_back();
+        blocks_.back().box = tile.box;
       }
       Block& block = blocks_[block_of[b]];
       block.box = { std::min(block.box.a0, tile.box.a0), std::max(block.box.a1, tile.box.a1),
@@ -549,7 +550,6 @@ DistanceResult FastDepthDistance::compute(const std::vector<RobotPoint>& robot)
     }
   double best2 = rho2;
   const RobotPoint* best_p = nullptr;
-  std::uint32_t best_i = 0;
   auto evaluate = [&](const Candidate& c) {
     const Group& g = groups[c.group];
     const Tile& tile = tiles_[c.item];
@@ -606,7 +606,6 @@ DistanceResult FastDepthDistance::compute(const std::vector<RobotPoint>& robot)
         {
           best2 = d2;
           best_p = &p;
-          best_i = i;
           fillResult(k_, p, pixel_u_[i], pixel_v_[i], depth_[i], dist, config_.occlusion, r);
         }
       }
@@ -632,7 +631,6 @@ DistanceResult FastDepthDistance::compute(const std::vector<RobotPoint>& robot)
       evaluate(gt);
     }
   }
-  (void)best_i;
   return r;
 }
 

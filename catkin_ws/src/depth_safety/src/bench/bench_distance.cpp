@@ -51,7 +51,6 @@ struct CameraState
 struct Estimate
 {
   double stamp_s, fused_m;
-  std::string detail;
 };
 
 }  // namespace
@@ -101,15 +100,11 @@ int main(int argc, char** argv)
     std::vector<std::pair<double, double>> truth;  // stamp, true minimum distance
     std::vector<Estimate> estimates;
     std::vector<RobotPoint> moved;
-    std::optional<cell_sim::GroundTruthSample> last_truth;
     while (!sim.finished())
     {
       const auto out = sim.step();
       if (out.distance_truth)
-      {
         truth.emplace_back(out.distance_truth->stamp_s, out.distance_truth->min_distance_m);
-        last_truth = out.distance_truth;
-      }
       for (const auto& frame : out.depth_frames)
       {
         CameraState& cam = cameras.at(frame.camera);
@@ -137,9 +132,6 @@ int main(int argc, char** argv)
         const DistanceResult r = cam.fast->compute(cam.pipeline->robot);
         const auto t2 = Clock::now();
         cam.has_frame = true;
-        if (getenv("SLOW") && ms(t0, t2) > std::atof(getenv("SLOW")))
-          std::printf("slow %s t %.3f: index %.3f ms compute %.3f ms, robot %zu obstacles %zu pairs %zu d %.4f\n", frame.camera.c_str(),
-                      frame.stamp_s, ms(t0, t1), ms(t1, t2), r.robot_points, r.obstacle_pixels, r.pairs_evaluated, r.distance_m);
         fast_ms.push_back(ms(t0, t2));
         index_ms.push_back(ms(t0, t1));
         // The hard case: somebody 0.05-1 m from the robot.
@@ -162,36 +154,11 @@ int main(int argc, char** argv)
         if (empty)
         {
           background_left.push_back(static_cast<double>(r.obstacle_pixels));
-          if (getenv("DUMP") && background_left.size() == 2)
-          {
-            cv::Mat residue(cam.pipeline->filtered.size(), CV_8UC1, cv::Scalar(0));
-            for (int v = 0; v < residue.rows; ++v)
-              for (int u = 0; u < residue.cols; ++u)
-              {
-                if (cam.pipeline->robot_depth.at<float>(v, u) > 0) residue.at<uint8_t>(v, u) = 80;
-                if (cam.pipeline->obstacles.at(u, v) > 0) { residue.at<uint8_t>(v, u) = 255;
-                  std::printf("res %d %d real %d bg %.3f robot %.3f\n", u, v, frame.image.at<uint16_t>(v,u), cam.pipeline->background.at<float>(v,u), cam.pipeline->robot_depth.at<float>(v,u)); }
-              }
-            FILE* f = fopen("/tmp/residue.pgm", "wb");
-            fprintf(f, "P5 %d %d 255\n", residue.cols, residue.rows);
-            fwrite(residue.data, 1, residue.total(), f);
-            fclose(f);
-          }
-          if (r.found) std::printf("empty frame %s %.3f found %.3f m link %d occluded %d\n", frame.camera.c_str(), frame.stamp_s, r.distance_m, r.robot_link, r.occluded);
           continue;
         }
         // Fused at this instant: this camera's frame, and the other camera's latest frame with
         // its robot points moved to the pose of now (what the nodelets do at 200 Hz).
         double fused = r.found ? r.distance_m : std::numeric_limits<double>::infinity();
-        std::string detail = frame.camera + " " + std::to_string(fused);
-        if (last_truth && !last_truth->people.empty())
-        {
-          const auto& gt = last_truth->people[0].distance;
-          char buf[200];
-          std::snprintf(buf, sizeof(buf), " gt %s (%.2f %.2f %.2f) robot %s (%.2f %.2f %.2f)", gt.person_part.c_str(), gt.person_point.x(),
-                        gt.person_point.y(), gt.person_point.z(), gt.robot_link.c_str(), gt.robot_point.x(), gt.robot_point.y(), gt.robot_point.z());
-          detail += buf;
-        }
         for (auto& [name, other] : cameras)
         {
           if (name == frame.camera || !other.has_frame)
@@ -203,48 +170,8 @@ int main(int argc, char** argv)
           moved_ms.push_back(ms(m0, Clock::now()));
           if (o.found)
             fused = std::min(fused, o.distance_m);
-          detail += " other " + std::to_string(o.found ? o.distance_m : -1.0);
         }
-        estimates.push_back({ frame.stamp_s, fused, detail });
-        if (getenv("DUMP2") && std::abs(frame.stamp_s - std::atof(getenv("DUMP2"))) < 1e-3 && last_truth)
-        {
-          const auto& gt = last_truth->people[0].distance;
-          const Eigen::Vector3d h = cam.pipeline->pose.inverse() * gt.person_point;
-          const auto& k = cam.pipeline->intrinsics;
-          const int hu = static_cast<int>(std::lround(k.fx * h.x() / h.z() + k.cx)), hv = static_cast<int>(std::lround(k.fy * h.y() / h.z() + k.cy));
-          std::printf("hand at pixel %d %d depth %.3f\n", hu, hv, h.z());
-          for (int v = hv - 3; v <= hv + 3; ++v)
-          {
-            for (int u = hu - 3; u <= hu + 3; ++u)
-              std::printf(" [%4d %4d %4.2f l%d bg%.2f]", frame.image.at<uint16_t>(v, u), cam.pipeline->filtered.at<uint16_t>(v, u),
-                          cam.pipeline->obstacles.at(u, v), frame.labels.at<uint16_t>(v, u), cam.pipeline->background.at<float>(v, u));
-            std::printf("\n");
-          }
-          double nearest = 1e9; Eigen::Vector3d np;
-          int person_px = 0;
-          for (int v = 0; v < frame.labels.rows; ++v)
-            for (int u = 0; u < frame.labels.cols; ++u)
-              if (frame.labels.at<uint16_t>(v, u) >= cell_sim::kLabelFirstPerson)
-              {
-                ++person_px;
-                const float z = frame.ideal_m.at<float>(v, u);
-                const Eigen::Vector3d pc = frame.true_pose * Eigen::Vector3d((u - k.cx) * z / k.fx, (v - k.cy) * z / k.fy, z);
-                if ((pc - gt.person_point).norm() < nearest) { nearest = (pc - gt.person_point).norm(); np = pc; }
-              }
-          std::printf("person pixels %d, nearest rendered person point to the gt person point: %.3f m at (%.2f %.2f %.2f)\n", person_px, nearest, np.x(), np.y(), np.z());
-          const Eigen::Vector3d g = cam.pipeline->pose.inverse() * gt.robot_point;
-          std::printf("gt robot point in camera: pixel %.1f %.1f depth %.3f, virtual robot there %.3f\n", k.fx * g.x() / g.z() + k.cx,
-                      k.fy * g.y() / g.z() + k.cy, g.z(), cam.pipeline->robot_depth.at<float>(static_cast<int>(std::lround(k.fy * g.y() / g.z() + k.cy)), static_cast<int>(std::lround(k.fx * g.x() / g.z() + k.cx))));
-        }
-        if (getenv("DUMP") && r.found && last_truth && !last_truth->people.empty())
-        {
-          const auto& gt = last_truth->people[0].distance;
-          const Eigen::Vector3d rp = cam.pipeline->pose * r.robot_point, op = cam.pipeline->pose * r.obstacle_point;
-          std::printf("dbg %s t %.2f true %.3f est %.3f occl %d link %s robot (%.2f %.2f %.2f) obst (%.2f %.2f %.2f) gt robot (%.2f %.2f %.2f) person (%.2f %.2f %.2f) %s\n",
-                      frame.camera.c_str(), frame.stamp_s, last_truth->min_distance_m, r.distance_m, r.occluded,
-                      cam.pipeline->model.parts().links()[r.robot_link].c_str(), rp.x(), rp.y(), rp.z(), op.x(), op.y(), op.z(),
-                      gt.robot_point.x(), gt.robot_point.y(), gt.robot_point.z(), gt.person_point.x(), gt.person_point.y(), gt.person_point.z(), gt.person_part.c_str());
-        }
+        estimates.push_back({ frame.stamp_s, fused });
       }
     }
     // Truth interpolated at each estimate's stamp.
@@ -265,8 +192,6 @@ int main(int argc, char** argv)
       const double estimate = std::isfinite(e.fused_m) ? e.fused_m : std::max(config.rho_m, true_m);
       errors.push_back(estimate - true_m);
       over_2cm += estimate > true_m + 0.02 ? 1 : 0;
-      if (getenv("DUMP") && estimate > true_m + 0.02)
-        std::printf("over t %.3f true %.3f est %.3f %s\n", e.stamp_s, true_m, estimate, e.detail.c_str());
     }
     std::printf("scenario %s: %zu camera frames\n", scenario.name.c_str(), estimates.size());
   }

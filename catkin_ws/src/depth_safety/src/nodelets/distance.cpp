@@ -188,18 +188,17 @@ private:
       cell_T_optical_ = tf2::transformToEigen(tf_->lookupTransform(fixed_frame_, filtered->header.frame_id, filtered->header.stamp));
       if (!io_seen_)
         throw std::runtime_error("no cell/io yet: the mounted tool is unknown");
-      frame_q_ = joints_.at(filtered->header.stamp.toSec(), max_extrapolation_s_);
-      parts_->checkJoints(frame_q_);
+      const cell_model::JointPositions frame_q = joints_.at(filtered->header.stamp.toSec(), max_extrapolation_s_);
+      parts_->checkJoints(frame_q);
       frame_tool_ = mounted_tool_;
-      frame_poses_ = parts_->poses(frame_q_, frame_tool_);
+      frame_poses_ = parts_->poses(frame_q, frame_tool_);
       frame_stamp_ = filtered->header.stamp;
       frame_id_ = filtered->header.frame_id;
       have_frame_ = true;
       const DistanceResult r = fast_->compute(frame_points_);
       const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      last_q_ = frame_q_;
+      last_q_ = frame_q;
       last_result_ = r;
-      last_compute_s_ = seconds;
       publish(filtered->header.stamp, cell_msgs::CameraDistance::SOURCE_FRAME, r, seconds);
     }
     catch (const std::exception& e)
@@ -338,11 +337,10 @@ private:
   ros::Time frame_stamp_;
   std::string frame_id_, frame_tool_;
   std::vector<RobotPoint> frame_points_, moved_points_;
-  cell_model::JointPositions frame_q_, last_q_;
+  cell_model::JointPositions last_q_;
   std::vector<Eigen::Isometry3d> frame_poses_;
   Eigen::Isometry3d cell_T_optical_ = Eigen::Isometry3d::Identity();
   DistanceResult last_result_;
-  double last_compute_s_ = 0.0;
 };
 
 }  // namespace depth_safety
