@@ -5,7 +5,8 @@
 # RobotRender: the virtual robot and background images.
 padding_offset_m: 0.02        # robot meshes grown along their normals (m)
 padding_scale: 1.0
-max_joint_extrapolation_s: 0.02  # a frame may be this much newer than the newest joint state (s)
+max_joint_extrapolation_s: 0.02  # a frame may be this much newer than the joint state it is rendered at (s)
+render_ahead: true            # render for the next frame's stamp when its joint state is in, off the frame's path
 
 # RobotFilter: eq. 5 against the robot and the static cell, and the camera's health.
 margin_m: 0.03                # a pixel counts as an obstacle only this far in front of the robot (m)

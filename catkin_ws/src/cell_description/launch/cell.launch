@@ -13,19 +13,16 @@
   <arg name="filtering" default="true" doc="robot render + filter + health for both inner cameras"/>
   <arg name="distance" default="$(arg filtering)" doc="distance per inner camera (eqs. 6-9) and their fusion (eq. 10); needs filtering"/>
   <arg name="depth_config" default="$(find cell_description)/config/depth_safety.yaml" doc="parameters of the depth pipeline"/>
+  <arg name="record" default="" doc="record what a replay needs to this bag file (absolute path)"/>
 
   <!-- Everything runs on the simulator's /clock. -->
   <param name="use_sim_time" value="true"/>
 
   <include file="$(find cell_description)/launch/description.launch"/>
 
-  <node pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen" required="true">
-    <param name="num_worker_threads" value="4"/>
-    <!-- Image-sized buffers (0.4-0.9 MB, a new message per output) would each be a fresh mmap
-         and a page fault per 4 KB page on first touch; kept in the heap, they are reused. -->
-    <env name="MALLOC_MMAP_THRESHOLD_" value="67108864"/>
-    <env name="MALLOC_TRIM_THRESHOLD_" value="268435456"/>
-  </node>
+  <include file="$(find cell_description)/launch/include/manager.launch">
+    <arg name="manager" value="$(arg manager)"/>
+  </include>
 
   <node pkg="nodelet" type="nodelet" name="simulator" args="load cell_sim/Simulator $(arg manager)" output="screen"
         required="true">
@@ -37,24 +34,16 @@
     <param name="exit_at_end" value="$(arg exit_at_end)"/>
   </node>
 
-  <group if="$(arg filtering)">
-    <include file="$(find cell_description)/launch/include/robot_filter.launch">
-      <arg name="camera" value="kinect_inner_left"/>
-      <arg name="manager" value="$(arg manager)"/>
-      <arg name="config" value="$(arg depth_config)"/>
-      <arg name="distance" value="$(arg distance)"/>
-    </include>
-    <include file="$(find cell_description)/launch/include/robot_filter.launch">
-      <arg name="camera" value="kinect_inner_right"/>
-      <arg name="manager" value="$(arg manager)"/>
-      <arg name="config" value="$(arg depth_config)"/>
-      <arg name="distance" value="$(arg distance)"/>
-    </include>
-    <include if="$(arg distance)" file="$(find cell_description)/launch/include/distance_fusion.launch">
-      <arg name="manager" value="$(arg manager)"/>
-      <arg name="config" value="$(arg depth_config)"/>
-    </include>
-  </group>
+  <include if="$(arg filtering)" file="$(find cell_description)/launch/include/depth_pipeline.launch">
+    <arg name="manager" value="$(arg manager)"/>
+    <arg name="config" value="$(arg depth_config)"/>
+    <arg name="distance" value="$(arg distance)"/>
+  </include>
+
+  <!-- What a replay (launch/replay.launch) needs: the sensors, joint states, cell I/O, static TF
+       (the rest of TF comes again from robot_state_publisher) and the ground truth. -->
+  <node if="$(eval record != '')" pkg="rosbag" type="record" name="record" output="screen"
+        args="-O $(arg record) --lz4 -e '/kinect_[a-z_]+/depth/(image_raw|camera_info)|/scanner_[0-9]+/scan|/joint_states|/cell/io|/robot/status|/tf_static|/ground_truth/(distance|people)|/sim/status'"/>
 
   <group if="$(arg clouds)">
     <include file="$(find cell_description)/launch/include/depth_cloud.launch">

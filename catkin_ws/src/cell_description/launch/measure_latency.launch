@@ -1,12 +1,21 @@
 <launch>
   <!-- Measures the end-to-end latency of the depth pipeline in the one manager: from a depth
        frame's arrival to the first fused distance that uses it (both inner cameras at 30 Hz,
-       joint states at 200 Hz, the simulator paced to the wall clock). Prints the figures when the
-       scenario ends: ./cell env roslaunch cell_description measure_latency.launch -->
-  <arg name="scenario" default="$(find cell_description)/config/scenarios/fig16_approach.yaml" doc="scenario to run"/>
+       joint states at 200 Hz, in real time). The frames come from the simulator in the same
+       process (default), or, with bag:=, from a recording played by rosbag in place of the
+       cameras, so that the simulator's rendering does not share the CPU. Prints the figures at
+       the end: ./cell env roslaunch cell_description measure_latency.launch [bag:=/abs/run.bag] -->
+  <arg name="scenario" default="$(find cell_description)/config/scenarios/fig16_approach.yaml" doc="scenario to run (without bag)"/>
+  <arg name="bag" default="" doc="play this bag (recorded with cell.launch record:=) instead of running the simulator"/>
+  <arg name="depth_config" default="$(find cell_description)/config/depth_safety.yaml" doc="parameters of the depth pipeline"/>
   <arg name="output_file" default="" doc="also write the figures to this YAML file"/>
-  <include file="$(find cell_description)/launch/cell.launch">
+  <include if="$(eval bag == '')" file="$(find cell_description)/launch/cell.launch">
     <arg name="scenario" value="$(arg scenario)"/>
+    <arg name="depth_config" value="$(arg depth_config)"/>
+  </include>
+  <include unless="$(eval bag == '')" file="$(find cell_description)/launch/replay.launch">
+    <arg name="bag" value="$(arg bag)"/>
+    <arg name="depth_config" value="$(arg depth_config)"/>
   </include>
   <node pkg="nodelet" type="nodelet" name="latency_probe" args="load depth_safety/LatencyProbe cell_manager" output="screen">
     <param name="output_file" value="$(arg output_file)"/>

@@ -113,6 +113,7 @@ struct CellSimulator::CameraRuntime
   std::int64_t frame_index = 0;
   std::int64_t next_ns = 0;
   std::int64_t last_emit_ns = -1;
+  bool rendered = true;  // false: nobody takes its frames
   std::optional<DepthFrame> last_frame;
   depth_render::RenderOutput render;
   cv::Mat noisy;
@@ -371,6 +372,13 @@ bool CellSimulator::commandDoor(const std::string& door, bool open)
 
 void CellSimulator::setEmergencyStopButton(bool pressed) { estop_pressed_ = pressed; }
 
+void CellSimulator::setCameraRendered(const std::string& camera, bool rendered)
+{
+  for (auto& c : cameras_)
+    if (c->config.name == camera)
+      c->rendered = rendered;
+}
+
 bool CellSimulator::setRenderThreadNice(int nice) { return renderer_->setThreadNice(nice); }
 
 cell_model::LinkPoses CellSimulator::linkPoses() const
@@ -586,7 +594,7 @@ StepOutputs CellSimulator::step()
       continue;
     camera->scheduleNext();
     const std::string& name = camera->config.name;
-    if (faultActive(FaultSpec::Type::CameraSilent, name))
+    if (!camera->rendered || faultActive(FaultSpec::Type::CameraSilent, name))
       continue;
     const FaultSpec* freeze = nullptr;
     if (faultActive(FaultSpec::Type::CameraFreeze, name, &freeze))

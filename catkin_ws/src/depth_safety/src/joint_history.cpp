@@ -12,6 +12,7 @@ void JointHistory::add(JointSample sample)
                                 std::to_string(sample.positions.size()) + " positions");
   if (!samples_.empty() && sample.stamp_s < samples_.back().stamp_s)
     samples_.clear();  // time went backwards: start afresh
+  interval_s_ = samples_.empty() ? 0.0 : sample.stamp_s - samples_.back().stamp_s;
   samples_.push_back(std::move(sample));
   while (samples_.size() > 2 && samples_.back().stamp_s - samples_.front().stamp_s > keep_s_)
     samples_.pop_front();
@@ -55,6 +56,29 @@ cell_model::JointPositions JointHistory::at(double stamp_s, double max_extrapola
       return q;
     }
   return positions(newest);
+}
+
+cell_model::JointPositions JointHistory::heldAt(double stamp_s, double max_hold_s) const
+{
+  if (samples_.empty())
+    throw std::runtime_error("no joint states yet");
+  for (auto it = samples_.rbegin(); it != samples_.rend(); ++it)
+    if (it->stamp_s <= stamp_s)
+    {
+      if (stamp_s - it->stamp_s > max_hold_s)
+        throw std::runtime_error("the newest joint state before the requested instant is " +
+                                 std::to_string(stamp_s - it->stamp_s) + " s older");
+      return positions(*it);
+    }
+  throw std::runtime_error("the requested instant is older than every buffered joint state");
+}
+
+bool JointHistory::settledAt(double stamp_s) const
+{
+  if (samples_.empty())
+    return false;
+  const double newest = samples_.back().stamp_s;
+  return newest >= stamp_s || (interval_s_ > 0.0 && newest + interval_s_ > stamp_s);
 }
 
 }  // namespace depth_safety

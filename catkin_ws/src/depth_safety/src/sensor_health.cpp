@@ -61,33 +61,33 @@ HealthReport SensorHealthMonitor::evaluate(double now_s) const
   auto fail = [&](const std::string& why) { r.reasons.push_back(why); };
   std::ostringstream s;
   if (!any_)
-    fail("no frame yet");
+    fail("no " + config_.frame_name + " yet");
   if (!malformed_.empty())
     fail("malformed input: " + malformed_);
   if (any_ && r.age_s > config_.max_age_s)
   {
     s.str("");
-    s << "stale: last frame " << r.age_s << " s ago (max " << config_.max_age_s << " s)";
+    s << "stale: last " << config_.frame_name << " " << r.age_s << " s ago (max " << config_.max_age_s << " s)";
     fail(s.str());
   }
   if (any_ && stamps_.size() >= 2 && r.rate_hz < config_.min_rate_hz)
   {
     s.str("");
-    s << "frame rate " << r.rate_hz << " Hz below F_th " << config_.min_rate_hz << " Hz";
+    s << config_.frame_name << " rate " << r.rate_hz << " Hz below F_th " << config_.min_rate_hz << " Hz";
     fail(s.str());
   }
   if (any_ && stamps_.size() < 2)
-    fail("frame rate not known yet");
+    fail(config_.frame_name + " rate not known yet");
   if (any_ && invalid_fraction_ > config_.max_invalid_fraction)
   {
     s.str("");
-    s << "invalid pixels " << 100.0 * invalid_fraction_ << " % above n_th " << 100.0 * config_.max_invalid_fraction << " %";
+    s << "invalid " << config_.element_name << " " << 100.0 * invalid_fraction_ << " % above n_th " << 100.0 * config_.max_invalid_fraction << " %";
     fail(s.str());
   }
   if (backwards_)
     fail("stamp went backwards");
   if (repeats_ >= config_.max_repeats)
-    fail("image repeated unchanged " + std::to_string(repeats_) + " times");
+    fail(config_.frame_name + " repeated unchanged " + std::to_string(repeats_) + " times");
   r.ok = r.reasons.empty();
   return r;
 }

@@ -210,3 +210,23 @@ TEST(JointHistory, InterpolatesAndRefusesWhatItCannotKnow)
   h.add({ 0.5, { "a" }, { 7.0 } });  // time went backwards
   EXPECT_NEAR(h.at(0.5, 0.0).at("a"), 7.0, 1e-12);
 }
+
+TEST(JointHistory, HeldAtDependsOnlyOnEarlierSamplesAndSaysWhenItIsFinal)
+{
+  JointHistory h;
+  EXPECT_THROW(h.heldAt(1.0, 0.1), std::runtime_error);
+  EXPECT_FALSE(h.settledAt(1.0));
+  h.add({ 1.000, { "a" }, { 0.0 } });
+  h.add({ 1.005, { "a" }, { 1.0 } });
+  // The next sample is due at 1.010: 1.008 is settled, 1.012 is not.
+  EXPECT_TRUE(h.settledAt(1.008));
+  EXPECT_FALSE(h.settledAt(1.012));
+  EXPECT_NEAR(h.heldAt(1.008, 0.02).at("a"), 1.0, 1e-12);
+  h.add({ 1.010, { "a" }, { 2.0 } });
+  EXPECT_NEAR(h.heldAt(1.008, 0.02).at("a"), 1.0, 1e-12) << "a later sample must not change it";
+  EXPECT_NEAR(h.at(1.0075, 0.02).at("a"), 1.5, 1e-12) << "unlike interpolation";
+  EXPECT_NEAR(h.heldAt(1.005, 0.0).at("a"), 1.0, 1e-12) << "a sample at the instant itself counts";
+  EXPECT_TRUE(h.settledAt(1.010));
+  EXPECT_THROW(h.heldAt(1.2, 0.02), std::runtime_error);
+  EXPECT_THROW(h.heldAt(0.9, 0.02), std::runtime_error);
+}

@@ -162,6 +162,9 @@ public:
   /// Whether depth frames carry the ground-truth label and noise-free images (copies that cost
   /// time at every frame; on by default).
   void setGroundTruthImages(bool enabled) { ground_truth_images_ = enabled; }
+  /// A camera whose frames nobody takes is not rendered (its schedule goes on; every camera has a
+  /// noise stream of its own, so the others' frames do not change). Unknown names are ignored.
+  void setCameraRendered(const std::string& camera, bool rendered);
 
   const Scenario& scenario() const { return scenario_; }
   const SensorsConfig& sensors() const { return sensors_; }

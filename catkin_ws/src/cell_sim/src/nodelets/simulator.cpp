@@ -352,7 +352,14 @@ private:
         // Ground-truth images cost two copies a frame: make them only for a listener.
         bool wanted = false;
         for (const auto& c : camera_pubs_)
-          wanted = wanted || c.second.labels.getNumSubscribers() > 0 || c.second.ideal.getNumSubscribers() > 0;
+        {
+          const bool truth = c.second.labels.getNumSubscribers() > 0 || c.second.ideal.getNumSubscribers() > 0;
+          wanted = wanted || truth;
+          // A real camera costs the cell's computer nothing; a simulated one costs a render and
+          // its noise, which only a listener is worth.
+          sim_->setCameraRendered(c.first, truth || c.second.image.getNumSubscribers() > 0 ||
+                                               c.second.info.getNumSubscribers() > 0);
+        }
         sim_->setGroundTruthImages(wanted);
         out = sim_->step();
       }
@@ -372,8 +379,14 @@ private:
       if (out.finished)
       {
         const double total = std::chrono::duration<double>(Clock::now() - wall_start).count();
-        NODELET_INFO("simulator: scenario '%s' finished at t = %.2f s after %.2f s wall (real-time factor %.2f)",
-                     sim_->scenario().name.c_str(), out.time_s, total, total > 0 ? out.time_s / total : 0.0);
+        {
+          std::lock_guard<std::mutex> lock(sim_mutex_);
+          const SimulatorProfile& p = sim_->profile();
+          NODELET_INFO("simulator: scenario '%s' finished at t = %.2f s after %.2f s wall (real-time factor %.2f); "
+                       "%zu depth frames rendered (render %.2f ms, noise %.2f ms each), %zu scans",
+                       sim_->scenario().name.c_str(), out.time_s, total, total > 0 ? out.time_s / total : 0.0, p.renders,
+                       p.renders ? 1e3 * p.render_s / p.renders : 0.0, p.renders ? 1e3 * p.noise_s / p.renders : 0.0, p.scans);
+        }
         std_msgs::BoolPtr done(new std_msgs::Bool);
         done->data = true;
         finished_pub_.publish(done);

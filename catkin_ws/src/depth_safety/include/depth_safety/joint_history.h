@@ -33,6 +33,17 @@ public:
   /// why otherwise (empty, too new, older than every sample).
   cell_model::JointPositions at(double stamp_s, double max_extrapolation_s) const;
 
+  /// The positions of the newest sample at or before `stamp_s`, when it is at most `max_hold_s`
+  /// older. Samples after `stamp_s` are not looked at, so that the answer does not depend on
+  /// whether they have arrived yet: once settledAt(stamp_s), it is final. Throws
+  /// std::runtime_error saying why otherwise (empty, too old, older than every sample).
+  cell_model::JointPositions heldAt(double stamp_s, double max_hold_s) const;
+
+  /// Whether heldAt(stamp_s) can no longer change with samples still to come (in order): a
+  /// sample at or after `stamp_s` is in, or the next sample is due (newest + the last interval
+  /// between samples) after `stamp_s`.
+  bool settledAt(double stamp_s) const;
+
   bool empty() const { return samples_.empty(); }
   double newestStamp() const { return samples_.empty() ? 0.0 : samples_.back().stamp_s; }
   /// The newest sample; only when !empty().
@@ -44,6 +55,7 @@ public:
 
 private:
   double keep_s_;
+  double interval_s_ = 0.0;  // between the last two samples
   std::deque<JointSample> samples_;
 };
 

@@ -1,4 +1,5 @@
-// Health of a depth camera (paper section 6.3): frame rate F against F_th, invalid ("black")
+// Health of a depth camera (paper section 6.3), or of a laser scanner (scans and beams for frames
+// and pixels): frame rate F against F_th, invalid ("black")
 // pixels n_B against n_th, stale or out-of-order stamps, an image repeated unchanged, malformed
 // frames. A camera is healthy only while every check passes; no frame at all is a fault.
 #pragma once
@@ -19,6 +20,8 @@ struct HealthConfig
   double max_age_s = 0.2;              ///< steady time since the last frame before it is stale
   int max_repeats = 2;                 ///< identical frames in a row before "frozen"
   double rate_window_s = 1.0;          ///< F is measured over the stamps of this window
+  std::string frame_name = "frame";    ///< what the reasons call one input ("scan" for a scanner)
+  std::string element_name = "pixels"; ///< ... and its elements ("beams")
   void validate() const;               ///< throws std::invalid_argument naming the field
 };
 

@@ -188,7 +188,9 @@ private:
       cell_T_optical_ = tf2::transformToEigen(tf_->lookupTransform(fixed_frame_, filtered->header.frame_id, filtered->header.stamp));
       if (!io_seen_)
         throw std::runtime_error("no cell/io yet: the mounted tool is unknown");
-      const cell_model::JointPositions frame_q = joints_.at(filtered->header.stamp.toSec(), max_extrapolation_s_);
+      // As RobotRender took them (JointHistory::heldAt), so that the motion re-projected later is
+      // relative to the pose the robot was rendered in.
+      const cell_model::JointPositions frame_q = joints_.heldAt(filtered->header.stamp.toSec(), max_extrapolation_s_);
       parts_->checkJoints(frame_q);
       frame_tool_ = mounted_tool_;
       frame_poses_ = parts_->poses(frame_q, frame_tool_);

@@ -1,6 +1,6 @@
 // LatencyProbe (a measuring tool, not part of the safety path): the time from a depth frame's
 // arrival in the manager to the first fused distance that uses it, in steady (wall) time, per
-// camera. Load it into the same manager as the pipeline so that it sees the frame when the
+// camera, after ~warmup_s (1 s of data time) from the first frame. Load it into the same manager as the pipeline so that it sees the frame when the
 // pipeline does (intra-process, zero-copy).
 //
 // Subscribes: <camera>/depth/image_raw for each of ~cameras, depth_safety/distance.
@@ -41,12 +41,19 @@ private:
     cameras_ = { "kinect_inner_left", "kinect_inner_right" };
     pnh.param("cameras", cameras_, cameras_);
     pnh.param<std::string>("output_file", output_file_, "");
+    pnh.param("warmup_s", warmup_s_, 1.0);
     double period = 5.0;
     pnh.param("report_period_s", period, period);
     for (std::size_t i = 0; i < cameras_.size(); ++i)
     {
       boost::function<void(const sensor_msgs::ImageConstPtr&)> cb = [this, i](const sensor_msgs::ImageConstPtr& m) {
         std::lock_guard<std::mutex> lock(mutex_);
+        // The first frames meet cold caches, the first shader compilations and the first
+        // background renders: they are not counted.
+        if (first_stamp_s_ < 0.0)
+          first_stamp_s_ = m->header.stamp.toSec();
+        if (m->header.stamp.toSec() < first_stamp_s_ + warmup_s_)
+          return;
         arrivals_[{ i, m->header.stamp.toNSec() }] = ros::WallTime::now().toSec();
         while (arrivals_.size() > 200)
           arrivals_.erase(arrivals_.begin());
@@ -134,6 +141,7 @@ private:
 
   std::vector<std::string> cameras_;
   std::string output_file_;
+  double warmup_s_ = 1.0, first_stamp_s_ = -1.0;  // data time (s)
   std::vector<ros::Subscriber> subs_;
   ros::WallTimer timer_;
   std::mutex mutex_;

@@ -1,9 +1,9 @@
 // RobotFilter: the real depth image with the robot removed (paper eq. 5), and the camera's
 // health (section 6.3), for one camera.
 //
-// Subscribes: <camera>/depth/image_raw (16UC1 or 32FC1), <camera>/robot_depth/image and
+// Subscribes: <camera>/depth/image_raw (16UC1 or 32FC1), <camera>/robot_depth/nearest and
 //             <camera>/background_depth/image (32FC1, same stamp, from RobotRender, which has
-//             already taken the nearest surface within the lateral margin).
+//             already taken the nearest surface within its ~lateral_margin_px in both).
 // Publishes:  <camera>/filtered_depth/image (the real image's encoding; the robot, the static cell
 //             and what is behind them at max_depth_m: what is left are obstacles),
 //             <camera>/health (cell_msgs/SensorHealth, with every frame and at health_rate_hz from
@@ -65,11 +65,8 @@ private:
            background_margin = config_.background_margin_m;
     pnh.param("margin_m", margin, margin);
     pnh.param("background_margin_m", background_margin, background_margin);
-    pnh.param("lateral_margin_px", config_.lateral_margin_px, config_.lateral_margin_px);
     if (!(background_margin >= 0.0 && background_margin < 0.5))
       fail("parameter ~background_margin_m must be in [0, 0.5) m");
-    if (config_.lateral_margin_px < 0 || config_.lateral_margin_px > 20)
-      fail("parameter ~lateral_margin_px must be in [0, 20]");
     pnh.param("max_depth_m", max_depth, max_depth);
     pnh.param("min_rate_hz", health_config_.min_rate_hz, health_config_.min_rate_hz);
     pnh.param("max_invalid_fraction", health_config_.max_invalid_fraction, health_config_.max_invalid_fraction);
@@ -97,7 +94,7 @@ private:
     filtered_pub_ = nh.advertise<sensor_msgs::Image>(camera_ + "/filtered_depth/image", 5);
     health_pub_ = nh.advertise<cell_msgs::SensorHealth>(camera_ + "/health", 10);
     real_sub_.subscribe(nh, camera_ + "/depth/image_raw", 5);
-    virtual_sub_.subscribe(nh, camera_ + "/robot_depth/image", 5);
+    virtual_sub_.subscribe(nh, camera_ + "/robot_depth/nearest", 5);
     background_sub_.subscribe(nh, camera_ + "/background_depth/image", 5);
     real_sub_.registerCallback(boost::bind(&RobotFilter::onReal, this, boost::placeholders::_1));
     sync_ = std::make_unique<Sync>(real_sub_, virtual_sub_, background_sub_, 10);
@@ -152,16 +149,6 @@ private:
            virt.step >= virt.width * 4 && virt.data.size() >= static_cast<std::size_t>(virt.step) * virt.height;
   }
 
-  // A virtual image as the filter compares it: the nearest surface within the lateral margin.
-  cv::Mat nearestOf(const sensor_msgs::Image& virt) const
-  {
-    const cv::Mat view(static_cast<int>(virt.height), static_cast<int>(virt.width), CV_32FC1,
-                       const_cast<std::uint8_t*>(virt.data.data()), virt.step);
-    cv::Mat out;
-    nearestWithin(view, config_.lateral_margin_px, out);  // NaN is not > 0: "nothing" like 0
-    return out;
-  }
-
   void onPair(const sensor_msgs::ImageConstPtr& real, const sensor_msgs::ImageConstPtr& robot,
               const sensor_msgs::ImageConstPtr& background)
   {
@@ -187,16 +174,16 @@ private:
     out->is_bigendian = 0;
     out->step = real->step;
     out->data.resize(real->data.size());
-    const cv::Mat robot_near = nearestOf(*robot);
-    const float* virt = robot_near.ptr<float>();
+    const auto* virt = reinterpret_cast<const float*>(robot->data.data());
+    const std::size_t virt_step = robot->step;
     const auto* back = reinterpret_cast<const float*>(background->data.data());
     const std::size_t back_step = background->step;
     if (real->encoding == "16UC1")
-      filterRobot<std::uint16_t>(reinterpret_cast<const std::uint16_t*>(real->data.data()), real->step, virt, robot_near.step,
+      filterRobot<std::uint16_t>(reinterpret_cast<const std::uint16_t*>(real->data.data()), real->step, virt, virt_step,
                                  static_cast<int>(real->width), static_cast<int>(real->height), config_,
                                  reinterpret_cast<std::uint16_t*>(out->data.data()), out->step, back, back_step);
     else
-      filterRobot<float>(reinterpret_cast<const float*>(real->data.data()), real->step, virt, robot_near.step,
+      filterRobot<float>(reinterpret_cast<const float*>(real->data.data()), real->step, virt, virt_step,
                          static_cast<int>(real->width), static_cast<int>(real->height), config_,
                          reinterpret_cast<float*>(out->data.data()), out->step, back, back_step);
     {

@@ -5,11 +5,25 @@
 // Subscribes: <camera>/depth/image_raw + <camera>/depth/camera_info (same stamp), joint_states,
 //             cell/io (the mounted tool); TF from the fixed frame to the camera's optical frame.
 // Publishes:  <camera>/robot_depth/image (32FC1 metres, NaN where there is no robot),
+//             <camera>/robot_depth/nearest (32FC1 metres, NaN where none: the nearest robot
+//             surface within ~lateral_margin_px of each pixel, see nearestWithin; what the filter
+//             compares with, since silhouettes jitter sideways),
 //             <camera>/robot_depth/labels (16UC1: 1 + index of the robot part seen, in the order
 //             RobotParts gives for the same robot_root_link and tools; 0 = none),
 //             <camera>/background_depth/image (32FC1 metres, NaN where nothing: the nearest static
 //             surface within ~lateral_margin_px of each pixel, see nearestWithin; rendered again
-//             only when the doors, the mounted tool or the camera pose change).
+//             only when the doors, the mounted tool or the camera pose change),
+//             /diagnostics (how many frames were rendered ahead and on arrival).
+// The joint positions of a frame are those of the newest joint state at or before its stamp (held,
+// at most ~max_joint_extrapolation_s old).
+// Rendering ahead (~render_ahead, default on): a frame's exposure is over before the frame arrives,
+// and so is the joint state at its stamp. Once the joint state that fixes the joint positions at
+// the next frame's expected stamp is in, the images for that stamp are rendered, off the frame's
+// path. When the frame comes, they are
+// published only if everything they were made from is what the frame itself gives (stamp, joint
+// positions at that stamp, camera pose at that stamp, intrinsics, tool; see RenderInputs::sameAs);
+// otherwise the frame is rendered as it comes. Either way the output is the same images
+// (test/render_ahead.test).
 // When a frame cannot be rendered (bad camera_info, no TF, no joint state near its stamp, NaN
 // joint angles) nothing is published for it and a throttled error says why; the filter's health
 // then goes to fault (its output goes stale), never to "no robot".
@@ -18,6 +32,7 @@
 #include <pluginlib/class_list_macros.hpp>
 
 #include <cell_msgs/CellIO.h>
+#include <diagnostic_updater/diagnostic_updater.h>
 #include <message_filters/subscriber.h>
 #include <message_filters/time_synchronizer.h>
 #include <sensor_msgs/CameraInfo.h>
@@ -30,6 +45,7 @@
 #include <cstring>
 #include <memory>
 #include <mutex>
+#include <optional>
 
 #include "depth_safety/joint_history.h"
 #include "depth_safety/robot_depth_model.h"
@@ -41,6 +57,14 @@ namespace depth_safety
 
 class RobotRender : public nodelet::Nodelet
 {
+public:
+  ~RobotRender() override
+  {
+    if (render_ahead_)
+      std::fprintf(stderr, "robot render for %s: %llu frames rendered ahead, %llu on arrival\n", camera_.c_str(),
+                   static_cast<unsigned long long>(frames_rendered_ahead_), static_cast<unsigned long long>(frames_rendered_on_arrival_));
+  }
+
 private:
   void onInit() override
   {
@@ -57,6 +81,8 @@ private:
     pnh.param("padding_scale", padding.scale, padding.scale);
     pnh.param("max_joint_extrapolation_s", max_extrapolation_s_, 0.02);
     pnh.param("lateral_margin_px", lateral_margin_px_, 4);
+    pnh.param("render_ahead", render_ahead_, true);
+
     if (lateral_margin_px_ < 0 || lateral_margin_px_ > 20)
       fail("parameter ~lateral_margin_px must be in [0, 20]");
     if (!(max_extrapolation_s_ >= 0.0 && max_extrapolation_s_ < 1.0))
@@ -78,24 +104,132 @@ private:
     tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_);
     pub_ = nh.advertise<sensor_msgs::Image>(camera_ + "/robot_depth/image", 5);
     labels_pub_ = nh.advertise<sensor_msgs::Image>(camera_ + "/robot_depth/labels", 5);
+    nearest_pub_ = nh.advertise<sensor_msgs::Image>(camera_ + "/robot_depth/nearest", 5);
     background_pub_ = nh.advertise<sensor_msgs::Image>(camera_ + "/background_depth/image", 5);
     joint_sub_ = nh.subscribe("joint_states", 400, &RobotRender::onJointState, this);
     io_sub_ = nh.subscribe("cell/io", 5, &RobotRender::onCellIO, this);
+    // Frames and joint states on the one single-threaded queue, in the order they come: a frame
+    // sees every joint state published before it.
     image_sub_.subscribe(nh, camera_ + "/depth/image_raw", 5);
     info_sub_.subscribe(nh, camera_ + "/depth/camera_info", 5);
     sync_ = std::make_unique<message_filters::TimeSynchronizer<sensor_msgs::Image, sensor_msgs::CameraInfo>>(image_sub_, info_sub_, 10);
     sync_->registerCallback(boost::bind(&RobotRender::onFrame, this, boost::placeholders::_1, boost::placeholders::_2));
+    updater_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh);
+    updater_->setHardwareID(camera_);
+    updater_->add(camera_ + " robot render", this, &RobotRender::diagnose);
+    diagnostics_timer_ = nh.createWallTimer(ros::WallDuration(1.0), [this](const ros::WallTimerEvent&) { updater_->force_update(); });
     NODELET_INFO("robot render for %s: %zu joints, padding %.3f m", camera_.c_str(), model_->requiredJoints().size(), padding.offset_m);
   }
 
   [[noreturn]] void fail(const std::string& why) { failStartup(getName(), why); }
 
+  void diagnose(diagnostic_updater::DiagnosticStatusWrapper& status)
+  {
+    std::lock_guard<std::mutex> render_lock(render_mutex_);
+    status.summary(diagnostic_msgs::DiagnosticStatus::OK, "rendering");
+    status.add("render ahead", render_ahead_ ? "true" : "false");
+    status.add("frames rendered ahead", frames_rendered_ahead_);
+    status.add("frames rendered on arrival", frames_rendered_on_arrival_);
+  }
+
   void onJointState(const sensor_msgs::JointStateConstPtr& msg)
   {
-    std::lock_guard<std::mutex> lock(mutex_);
-    std::string error;
-    if (!addJointState(joints_, *msg, error))
-      NODELET_ERROR_THROTTLE(1.0, "robot render for %s: joint state ignored: %s", camera_.c_str(), error.c_str());
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      std::string error;
+      if (!addJointState(joints_, *msg, error))
+      {
+        NODELET_ERROR_THROTTLE(1.0, "robot render for %s: joint state ignored: %s", camera_.c_str(), error.c_str());
+        return;
+      }
+    }
+    if (render_ahead_)
+      renderAhead();
+  }
+
+  // The inputs a frame's images are made from; the images made ahead are used only for a frame
+  // that gives exactly the same ones.
+  struct RenderInputs
+  {
+    ros::Time stamp;
+    depth_render::PinholeCamera camera;
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    cell_model::JointPositions q;
+    std::string tool;
+
+    // Stamps are nanoseconds and a predicted one can be off by a rounding: the stamp only
+    // names the frame; what the images are made from must be the same exactly.
+    bool sameAs(const RenderInputs& o) const
+    {
+      return std::abs((stamp - o.stamp).toSec()) < 1e-4 && q == o.q && camera.width == o.camera.width &&
+             camera.height == o.camera.height && camera.fx == o.camera.fx && camera.fy == o.camera.fy &&
+             camera.cx == o.camera.cx && camera.cy == o.camera.cy && pose.matrix() == o.pose.matrix() && tool == o.tool;
+    }
+  };
+  struct RenderedImages
+  {
+    RenderInputs inputs;
+    sensor_msgs::ImagePtr robot, nearest, labels, background;  // not published yet: still ours
+  };
+
+  // Renders ahead for the next frame's expected stamp, once the joint state that fixes the joint
+  // positions there is in (see the header comment).
+  void renderAhead()
+  {
+    std::lock_guard<std::mutex> render_lock(render_mutex_);
+    if (!last_frame_ || frame_period_s_ <= 0.0)
+      return;
+    RenderInputs inputs;
+    inputs.stamp = last_frame_->stamp + ros::Duration(frame_period_s_);
+    inputs.camera = last_camera_;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      const double expected = inputs.stamp.toSec();
+      if (!joints_.settledAt(expected) || !io_seen_)
+        return;
+      try
+      {
+        inputs.q = joints_.heldAt(expected, max_extrapolation_s_);
+      }
+      catch (const std::exception&)
+      {
+        return;
+      }
+      inputs.tool = mounted_tool_;
+    }
+    if (ahead_ && ahead_->inputs.sameAs(inputs))
+      return;
+    try
+    {
+      // The camera pose at the coming stamp is not known yet: take the latest, which the frame's
+      // own must then equal.
+      inputs.pose = tf2::transformToEigen(tf_->lookupTransform(fixed_frame_, last_frame_->frame_id, ros::Time(0)));
+      std_msgs::Header header = *last_frame_;
+      header.stamp = inputs.stamp;
+      ahead_ = std::make_unique<RenderedImages>(renderImages(inputs, header));
+    }
+    catch (const std::exception&)
+    {
+      ahead_.reset();  // the frame will be rendered as it comes and say why if it cannot
+    }
+  }
+
+  RenderedImages renderImages(const RenderInputs& inputs, const std_msgs::Header& header)
+  {
+    cv::Mat depth, labels, nearest;
+    model_->render(inputs.camera, inputs.pose, inputs.q, inputs.tool, depth, &labels);
+    nearestWithin(depth, lateral_margin_px_, nearest);
+    const std::string key = backgroundKey(inputs.q, inputs.tool, inputs.pose, inputs.camera);
+    if (key != background_key_)
+    {
+      cv::Mat exact;
+      model_->renderBackground(inputs.camera, inputs.pose, inputs.q, inputs.tool, exact);
+      nearestWithin(exact, lateral_margin_px_, background_);
+      background_key_ = key;
+    }
+    // New messages per output: they belong to the subscribers once published.
+    return RenderedImages{ inputs, toImage(header, depth), toImage(header, nearest), toImage(header, labels),
+                           toImage(header, background_) };
   }
 
   void onCellIO(const cell_msgs::CellIOConstPtr& msg)
@@ -165,36 +299,40 @@ private:
         throw std::runtime_error("camera_info has no focal lengths");
       if (image->header.frame_id.empty())
         throw std::runtime_error("the image has no frame_id");
-      const depth_render::PinholeCamera camera{ static_cast<int>(info->width), static_cast<int>(info->height), info->K[0],
-                                                info->K[4], info->K[2], info->K[5], 0.2, 12.0 };
-      const Eigen::Isometry3d pose =
-          tf2::transformToEigen(tf_->lookupTransform(fixed_frame_, image->header.frame_id, image->header.stamp));
-      cell_model::JointPositions q;
-      std::string tool;
+      RenderInputs inputs;
+      inputs.stamp = image->header.stamp;
+      inputs.camera = depth_render::PinholeCamera{ static_cast<int>(info->width), static_cast<int>(info->height), info->K[0],
+                                                   info->K[4], info->K[2], info->K[5], 0.2, 12.0 };
+      inputs.pose = tf2::transformToEigen(tf_->lookupTransform(fixed_frame_, image->header.frame_id, image->header.stamp));
       {
+        // The joint positions of the frame are those of the newest joint state at or before its
+        // stamp (JointHistory::heldAt): the same whatever comes after, so that a replay gives the
+        // same images.
         std::lock_guard<std::mutex> lock(mutex_);
-        q = joints_.at(image->header.stamp.toSec(), max_extrapolation_s_);
+        inputs.q = joints_.heldAt(image->header.stamp.toSec(), max_extrapolation_s_);
         if (!io_seen_)
           throw std::runtime_error("no cell/io yet: the mounted tool is unknown");
-        tool = mounted_tool_;
+        inputs.tool = mounted_tool_;
       }
-      cv::Mat depth, labels;
-      model_->render(camera, pose, q, tool, depth, &labels);
-      const std::string key = backgroundKey(q, tool, pose, camera);
-      if (key != background_key_)
+      if (last_frame_)
       {
-        cv::Mat exact;
-        model_->renderBackground(camera, pose, q, tool, exact);
-        nearestWithin(exact, lateral_margin_px_, background_);
-        background_key_ = key;
+        const double period = (image->header.stamp - last_frame_->stamp).toSec();
+        if (period > 0.0 && period < 0.5)
+          frame_period_s_ = period;
       }
-      // New messages per output, published as the last step: they belong to the subscribers then.
-      sensor_msgs::ImagePtr robot = toImage(image->header, depth);
-      sensor_msgs::ImagePtr robot_labels = toImage(image->header, labels);
-      sensor_msgs::ImagePtr background = toImage(image->header, background_);
-      background_pub_.publish(background);
-      labels_pub_.publish(robot_labels);
-      pub_.publish(robot);
+      last_frame_ = image->header;
+      last_camera_ = inputs.camera;
+      std::unique_ptr<RenderedImages> ahead = std::move(ahead_);
+      const bool use_ahead = ahead && ahead->inputs.sameAs(inputs);
+      ++(use_ahead ? frames_rendered_ahead_ : frames_rendered_on_arrival_);
+      RenderedImages images = use_ahead ? std::move(*ahead) : renderImages(inputs, image->header);
+      for (const sensor_msgs::ImagePtr& m : { images.robot, images.nearest, images.labels, images.background })
+        m->header = image->header;
+      // Published as the last step.
+      background_pub_.publish(images.background);
+      nearest_pub_.publish(images.nearest);
+      labels_pub_.publish(images.labels);
+      pub_.publish(images.robot);
     }
     catch (const std::exception& e)
     {
@@ -205,11 +343,21 @@ private:
 
   std::string camera_, fixed_frame_;
   double max_extrapolation_s_ = 0.02;
+  bool render_ahead_ = true;
+  // Guarded by render_mutex_: the last frame, its period and the images made ahead for the next.
+  std::optional<std_msgs::Header> last_frame_;
+  depth_render::PinholeCamera last_camera_{};
+  double frame_period_s_ = 0.0;
+  std::unique_ptr<RenderedImages> ahead_;
+  std::uint64_t frames_rendered_ahead_ = 0, frames_rendered_on_arrival_ = 0;
+
   int lateral_margin_px_ = 4;
   std::unique_ptr<RobotDepthModel> model_;
   std::unique_ptr<tf2_ros::Buffer> tf_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
-  ros::Publisher pub_, labels_pub_, background_pub_;
+  ros::Publisher pub_, nearest_pub_, labels_pub_, background_pub_;
+  std::unique_ptr<diagnostic_updater::Updater> updater_;
+  ros::WallTimer diagnostics_timer_;
   cv::Mat background_;  // guarded by render_mutex_
   std::string background_key_;
   ros::Subscriber joint_sub_, io_sub_;

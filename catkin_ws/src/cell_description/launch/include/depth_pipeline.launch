@@ -1,0 +1,23 @@
+<launch>
+  <!-- The depth-space pipeline of both inner cameras in a given manager (robot_filter.launch per
+       camera) and, with distance, their fusion (distance_fusion.launch). -->
+  <arg name="manager" default="cell_manager" doc="nodelet manager to load into"/>
+  <arg name="config" default="$(find cell_description)/config/depth_safety.yaml" doc="pipeline parameters"/>
+  <arg name="distance" default="true" doc="distance per camera and the fusion too"/>
+  <include file="$(find cell_description)/launch/include/robot_filter.launch">
+    <arg name="camera" value="kinect_inner_left"/>
+    <arg name="manager" value="$(arg manager)"/>
+    <arg name="config" value="$(arg config)"/>
+    <arg name="distance" value="$(arg distance)"/>
+  </include>
+  <include file="$(find cell_description)/launch/include/robot_filter.launch">
+    <arg name="camera" value="kinect_inner_right"/>
+    <arg name="manager" value="$(arg manager)"/>
+    <arg name="config" value="$(arg config)"/>
+    <arg name="distance" value="$(arg distance)"/>
+  </include>
+  <include if="$(arg distance)" file="$(find cell_description)/launch/include/distance_fusion.launch">
+    <arg name="manager" value="$(arg manager)"/>
+    <arg name="config" value="$(arg config)"/>
+  </include>
+</launch>
