@@ -32,7 +32,7 @@ PACKAGES=(
   libimage-transport-dev libcv-bridge-dev libimage-geometry-dev libmessage-filters-dev
   libdepth-image-proc-dev libdiagnostic-updater-dev
   # core libraries
-  libeigen3-dev libopencv-dev libyaml-cpp-dev libassimp-dev libosmesa6-dev libbullet-dev
+  libeigen3-dev libboost-dev libopencv-dev libyaml-cpp-dev libassimp-dev libosmesa6-dev libbullet-dev
   # tests and benchmarks
   googletest libgtest-dev libgmock-dev libbenchmark-dev
   # review: rviz headless, screenshots, plots

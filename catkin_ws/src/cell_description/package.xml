@@ -18,6 +18,7 @@
   <exec_depend>cell_sim</exec_depend>
   <exec_depend>depth_image_proc</exec_depend>
   <exec_depend>depth_safety</exec_depend>
+  <exec_depend>scanner_zones</exec_depend>
   <exec_depend>rosbag</exec_depend>
   <test_depend>cell_model</test_depend>
   <test_depend>rostest</test_depend>
@@ -28,6 +29,8 @@
   <test_depend>message_filters</test_depend>
   <test_depend>cell_msgs</test_depend>
   <test_depend>diagnostic_msgs</test_depend>
+  <test_depend>geometry_msgs</test_depend>
+  <test_depend>visualization_msgs</test_depend>
   <test_depend>rosgraph_msgs</test_depend>
   <test_depend>cell_sim</test_depend>
   <test_depend>yaml-cpp</test_depend>

@@ -13,6 +13,8 @@ add_message_files(FILES
   PersonDistance.msg
   PersonState.msg
   RobotStatus.msg
+  ScannerPerson.msg
+  ScannerZones.msg
   SensorHealth.msg
   SimStatus.msg
   SpeedCommand.msg

@@ -13,6 +13,8 @@
   <arg name="filtering" default="true" doc="robot render + filter + health for both inner cameras"/>
   <arg name="distance" default="$(arg filtering)" doc="distance per inner camera (eqs. 6-9) and their fusion (eq. 10); needs filtering"/>
   <arg name="depth_config" default="$(find cell_description)/config/depth_safety.yaml" doc="parameters of the depth pipeline"/>
+  <arg name="scanners" default="true" doc="the laser scanners' zones, persons and health (launch/include/scanner_zones.launch)"/>
+  <arg name="scanner_config" default="$(find cell_description)/config/scanner_zones.yaml" doc="zones and detection parameters of the scanners"/>
   <arg name="record" default="" doc="record what a replay needs to this bag file (absolute path)"/>
 
   <!-- Everything runs on the simulator's /clock. -->
@@ -38,6 +40,11 @@
     <arg name="manager" value="$(arg manager)"/>
     <arg name="config" value="$(arg depth_config)"/>
     <arg name="distance" value="$(arg distance)"/>
+  </include>
+
+  <include if="$(arg scanners)" file="$(find cell_description)/launch/include/scanner_zones.launch">
+    <arg name="manager" value="$(arg manager)"/>
+    <arg name="config" value="$(arg scanner_config)"/>
   </include>
 
   <!-- What a replay (launch/replay.launch) needs: the sensors, joint states, cell I/O, static TF

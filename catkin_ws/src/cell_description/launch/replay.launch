@@ -8,6 +8,8 @@
   <arg name="manager" default="cell_manager" doc="name of the nodelet manager"/>
   <arg name="depth_config" default="$(find cell_description)/config/depth_safety.yaml" doc="parameters of the depth pipeline"/>
   <arg name="distance" default="true" doc="distance per inner camera and their fusion"/>
+  <arg name="scanners" default="true" doc="the laser scanners' zones, persons and health"/>
+  <arg name="scanner_config" default="$(find cell_description)/config/scanner_zones.yaml" doc="zones and detection parameters"/>
 
   <param name="use_sim_time" value="true"/>
   <include file="$(find cell_description)/launch/description.launch"/>
@@ -18,6 +20,10 @@
     <arg name="manager" value="$(arg manager)"/>
     <arg name="config" value="$(arg depth_config)"/>
     <arg name="distance" value="$(arg distance)"/>
+  </include>
+  <include if="$(arg scanners)" file="$(find cell_description)/launch/include/scanner_zones.launch">
+    <arg name="manager" value="$(arg manager)"/>
+    <arg name="config" value="$(arg scanner_config)"/>
   </include>
   <node pkg="rosbag" type="play" name="play" output="screen" required="true"
         args="--clock --quiet -d $(arg start_delay_s) -r $(arg rate) $(arg bag)"/>

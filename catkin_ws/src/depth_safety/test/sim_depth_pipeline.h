@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "cell_model/resource_path.h"
 #include "cell_sim/cell_simulator.h"
+#include "cell_sim/shipped_cell.h"
 #include "depth_safety/depth_distance.h"
 #include "depth_safety/robot_depth_model.h"
 #include "depth_safety/robot_filter.h"
@@ -18,23 +18,9 @@ namespace depth_safety
 namespace testing
 {
 
-inline const std::string& cellPackage()
-{
-  static const std::string dir = cell_model::findPackagePath("cell_description");
-  return dir;
-}
-
-inline const cell_model::CellModel& cellModel()
-{
-  static const cell_model::CellModel model = cell_model::CellModel::fromFile(cellPackage() + "/urdf/cell.urdf");
-  return model;
-}
-
-inline const std::vector<std::string>& toolLinks()
-{
-  static const std::vector<std::string> tools{ "spindle", "fluidjet_lance", "qa_head" };
-  return tools;
-}
+inline const std::string& cellPackage() { return cell_sim::shippedCellPath(); }
+inline const cell_model::CellModel& cellModel() { return cell_sim::shippedCellModel(); }
+inline const std::vector<std::string>& toolLinks() { return cell_sim::shippedTools(); }
 
 inline cell_model::JointPositions simAxes(const cell_sim::CellSimulator& sim)
 {
