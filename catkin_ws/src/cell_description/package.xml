@@ -19,6 +19,7 @@
   <exec_depend>depth_image_proc</exec_depend>
   <exec_depend>depth_safety</exec_depend>
   <exec_depend>scanner_zones</exec_depend>
+  <exec_depend>safety_manager</exec_depend>
   <exec_depend>rosbag</exec_depend>
   <test_depend>cell_model</test_depend>
   <test_depend>rostest</test_depend>
@@ -31,6 +32,7 @@
   <test_depend>diagnostic_msgs</test_depend>
   <test_depend>geometry_msgs</test_depend>
   <test_depend>visualization_msgs</test_depend>
+  <test_depend>std_srvs</test_depend>
   <test_depend>rosgraph_msgs</test_depend>
   <test_depend>cell_sim</test_depend>
   <test_depend>yaml-cpp</test_depend>

@@ -13,6 +13,9 @@ add_message_files(FILES
   PersonDistance.msg
   PersonState.msg
   RobotStatus.msg
+  SafetyCommand.msg
+  SafetyEvent.msg
+  SafetyState.msg
   ScannerPerson.msg
   ScannerZones.msg
   SensorHealth.msg

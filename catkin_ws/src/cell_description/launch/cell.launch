@@ -15,6 +15,8 @@
   <arg name="depth_config" default="$(find cell_description)/config/depth_safety.yaml" doc="parameters of the depth pipeline"/>
   <arg name="scanners" default="true" doc="the laser scanners' zones, persons and health (launch/include/scanner_zones.launch)"/>
   <arg name="scanner_config" default="$(find cell_description)/config/scanner_zones.yaml" doc="zones and detection parameters of the scanners"/>
+  <arg name="safety" default="false" doc="the safety manager (launch/include/safety_manager.launch): the robot then follows its speed commands; needs distance and scanners"/>
+  <arg name="safety_config" default="$(find cell_description)/config/safety_manager.yaml" doc="rules and watchdogs of the safety manager"/>
   <arg name="record" default="" doc="record what a replay needs to this bag file (absolute path)"/>
 
   <!-- Everything runs on the simulator's /clock. -->
@@ -45,6 +47,11 @@
   <include if="$(arg scanners)" file="$(find cell_description)/launch/include/scanner_zones.launch">
     <arg name="manager" value="$(arg manager)"/>
     <arg name="config" value="$(arg scanner_config)"/>
+  </include>
+
+  <include if="$(arg safety)" file="$(find cell_description)/launch/include/safety_manager.launch">
+    <arg name="manager" value="$(arg manager)"/>
+    <arg name="config" value="$(arg safety_config)"/>
   </include>
 
   <!-- What a replay (launch/replay.launch) needs: the sensors, joint states, cell I/O, static TF

@@ -260,9 +260,12 @@ Decision SafetyLogic::evaluate(double now_s)
   const bool cell_empty = f.scanner.empty() && !f.person_inside;
   d.spindle_allowed = doors_closed && cell_empty;
 
-  // Until every input has come once, the cell is starting: stopped, not latched (so that a cell
-  // coming up does not need a reset), and nothing can move.
-  const bool all_seen = distance_at_ > -1e8 && scanners_at_ > -1e8 && cell_at_ > -1e8 && joints_at_ > -1e8;
+  // Until the scanners, the cell I/O and the joint states have been good once, the cell is
+  // starting: stopped, not latched (a cell coming up, its sensors still settling, needs no
+  // reset). The cameras are not waited for: without them the scanners decide (fig. 19).
+  if (f.scanner.empty() && f.other.empty() && now_s - joints_at_ <= config_.joint_states.max_age_s)
+    started_ = true;
+  const bool all_seen = started_;
   // Emergency stops (Safe Stand Still), latched: the stricter channel wins.
   std::string latch;
   if (!all_seen)
@@ -283,7 +286,7 @@ Decision SafetyLogic::evaluate(double now_s)
   {
     d.mode = Decision::Mode::ProtectiveStop;
     d.state = "STARTING";
-    d.rule = "waiting for every input";
+    d.rule = "waiting for the scanners, the cell I/O and the joint states";
     all_reasons({ &f.camera, &f.scanner, &f.other });
   }
   else if (latched_)

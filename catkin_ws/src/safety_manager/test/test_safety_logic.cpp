@@ -107,14 +107,17 @@ TEST(SafetyLogic, NothingYetIsAStopNeverClear)
   EXPECT_FALSE(d.reset_needed) << "a cell coming up needs no reset";
   EXPECT_FALSE(d.reasons.empty());
   EXPECT_FALSE(d.spindle_allowed);
-  // Some inputs only: still starting, never moving.
-  logic.onScanners({ true, 0, false, {} }, 1.0);
+  // Some inputs only, or not good yet: still starting, never moving.
+  logic.onScanners({ false, 0, false, { "scanner_1: scan rate not known yet" } }, 1.0);
   logic.onCell({ true, false, false }, 1.0);
+  logic.onDistance({ false, 0.0, 0.0, false, { "cameras settling" } }, 1.0);
+  logic.onJointStates(1.0);
   d = logic.evaluate(1.01);
   EXPECT_EQ(d.state, "STARTING");
-  // Once everything has come, losing an input is a fault like any other (here: latched, since
-  // the cameras are gone and the scanners too).
-  logic.onDistance({ true, 1.0, 1.0, false, {} }, 1.02);
+  // Once the scanners, the cell I/O and the joint states are good, the cameras are not waited
+  // for; losing an input afterwards is a fault like any other (here: latched, since the cameras
+  // are gone and the scanners too).
+  logic.onScanners({ true, 0, false, {} }, 1.02);
   logic.onJointStates(1.02);
   EXPECT_EQ(logic.evaluate(1.03).state, "STOPPED");
   EXPECT_EQ(logic.evaluate(2.0).mode, Mode::EmergencyStop);

@@ -341,7 +341,13 @@ Evaluation ScannerZones::evaluate(double now_s)
         intruders.push_back(p);
   }
   e.clusters = clusterPoints(intruders, config_.detection);
-  if (std::isfinite(newest) && newest != tracked_stamp_s_)
+  if (!reference_->ready() || !reference_problem_.empty())
+  {
+    // Without the reference every wall is an "intruder": no tracks from that (ok is false anyway).
+    tracker_.clear();
+    e.clusters.clear();
+  }
+  else if (std::isfinite(newest) && newest != tracked_stamp_s_)
   {
     tracker_.update(newest, pairLegs(e.clusters, config_.detection), e.clusters, config_.zones.cabin);
     tracked_stamp_s_ = newest;

@@ -162,6 +162,7 @@ private:
   Phase phase_ = Phase::Unknown;
   bool communication_ = false, motion_ = false, speed_limit_ = true, enter_requested_ = false;
   bool latched_ = false;
+  bool started_ = false;  // the scanners, the cell I/O and the joint states have been good once
   std::string latch_cause_;
   Level level_ = Level::Stop;
   double clear_since_ = -1.0;  // steady time since which the next level up has been clear

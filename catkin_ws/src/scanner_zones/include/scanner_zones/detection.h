@@ -64,6 +64,7 @@ public:
   const std::vector<Track>& update(double stamp_s, const std::vector<DetectedPerson>& persons, const std::vector<Cluster>& clusters,
                                    const Region& cabin);
   const std::vector<Track>& tracks() const { return tracks_; }
+  void clear() { tracks_.clear(); }
 
 private:
   TrackingConfig config_;

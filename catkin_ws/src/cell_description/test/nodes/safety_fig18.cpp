@@ -1,0 +1,74 @@
+// rostest: paper fig. 18 with the safety manager in the loop. The operator reaches towards the
+// tool and leaves: the safety states go FULL_SPEED -> REDUCED_SPEED -> PROTECTIVE_STOP and back
+// up to FULL_SPEED, never to an emergency stop; the simulated robot obeys: it runs at its 50 mm/s,
+// reaches a standstill in the Safe Tool Zone, and runs at 50 mm/s again after the person left.
+#include <gtest/gtest.h>
+#include <ros/ros.h>
+#include <cell_msgs/RobotStatus.h>
+#include <cell_msgs/SafetyState.h>
+
+#include <mutex>
+#include <string>
+#include <vector>
+
+TEST(SafetyFig18, SlowStopAndResumeAndTheRobotObeys)
+{
+  ros::NodeHandle nh;
+  std::mutex mutex;
+  std::vector<std::pair<double, std::string>> states;  // data time, state (on change)
+  double max_speed_in_stz = 0.0, last_speed = -1.0, last_stamp = 0.0;
+  bool robot_stz = false;
+  auto on_state = [&](const cell_msgs::SafetyStateConstPtr& m) {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (states.empty() || states.back().second != m->state)
+      states.emplace_back(ros::Time::now().toSec(), m->state);
+  };
+  auto on_status = [&](const cell_msgs::RobotStatusConstPtr& m) {
+    std::lock_guard<std::mutex> lock(mutex);
+    last_speed = m->tcp_speed_mm_s;
+    last_stamp = m->header.stamp.toSec();
+    if (m->state == cell_msgs::RobotStatus::STATE_PROTECTIVE_STOP)
+    {
+      robot_stz = true;
+      max_speed_in_stz = std::max(max_speed_in_stz, m->tcp_speed_mm_s);
+    }
+  };
+  ros::Subscriber a = nh.subscribe<cell_msgs::SafetyState>("safety/state", 200, on_state);
+  ros::Subscriber b = nh.subscribe<cell_msgs::RobotStatus>("robot/status", 400, on_status);
+  // The scenario: the reach from 3.5 s, the person leaves from 9 s; by 15 s the robot is back at speed.
+  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(120.0);
+  while (ros::WallTime::now() < deadline)
+  {
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      if (last_stamp > 1015.0)
+        break;
+    }
+    ros::WallDuration(0.05).sleep();
+  }
+  std::lock_guard<std::mutex> lock(mutex);
+  ASSERT_GT(last_stamp, 1015.0) << "the scenario did not run";
+  std::string sequence;
+  for (const auto& s : states)
+    sequence += s.second + " ";
+  // In order: full speed, reduced, the stop, and full speed again.
+  std::size_t at = 0;
+  for (const std::string want : { "FULL_SPEED", "REDUCED_SPEED", "PROTECTIVE_STOP", "FULL_SPEED" })
+  {
+    const std::size_t found = sequence.find(want, at);
+    ASSERT_NE(found, std::string::npos) << "no " << want << " after position " << at << " in: " << sequence;
+    at = found + want.size();
+  }
+  EXPECT_EQ(sequence.find("EMERGENCY_STOP"), std::string::npos) << sequence;
+  EXPECT_TRUE(robot_stz) << "the robot never entered the Safe Tool Zone";
+  EXPECT_NEAR(last_speed, 50.0, 1.0) << "back at the programmed 50 mm/s";
+}
+
+int main(int argc, char** argv)
+{
+  testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, "safety_fig18");
+  ros::AsyncSpinner spinner(2);
+  spinner.start();
+  return RUN_ALL_TESTS();
+}

@@ -1,0 +1,88 @@
+// rostest: paper fig. 19 with the safety manager in the loop. The cameras are silent: the robot
+// works at its 100 mm/s under the collaborative cap while the scanners see an empty cell; the
+// person entering triggers the emergency stop (Safe Stand Still: brakes on, motors off), latched:
+// the robot stays still to the end, and a reset is refused while the person is inside.
+#include <gtest/gtest.h>
+#include <ros/ros.h>
+#include <cell_msgs/RobotStatus.h>
+#include <cell_msgs/SafetyState.h>
+#include <std_srvs/Trigger.h>
+
+#include <mutex>
+#include <string>
+
+TEST(SafetyFig19, CamerasFailedThePersonEntersEmergencyStopLatched)
+{
+  ros::NodeHandle nh;
+  std::mutex mutex;
+  std::string sequence;
+  double cap_speed = 0.0, sst_at = -1.0, moved_after_sst = 0.0, last_stamp = 0.0;
+  bool brakes = false;
+  std::string last_state;
+  auto on_state = [&](const cell_msgs::SafetyStateConstPtr& m) {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (m->state != last_state)
+      sequence += m->state + " ";
+    last_state = m->state;
+  };
+  auto on_status = [&](const cell_msgs::RobotStatusConstPtr& m) {
+    std::lock_guard<std::mutex> lock(mutex);
+    last_stamp = m->header.stamp.toSec();
+    if (last_state == "COLLABORATIVE_CAP")
+      cap_speed = std::max(cap_speed, m->tcp_speed_mm_s);
+    if (m->state == cell_msgs::RobotStatus::STATE_EMERGENCY_STOP)
+    {
+      if (sst_at < 0.0)
+        sst_at = last_stamp;
+      brakes = m->brakes_engaged && !m->motors_on;
+    }
+    if (sst_at > 0.0 && last_stamp > sst_at + 0.2)  // once the stop has taken hold
+      moved_after_sst = std::max(moved_after_sst, m->tcp_speed_mm_s);
+  };
+  ros::Subscriber a = nh.subscribe<cell_msgs::SafetyState>("safety/state", 200, on_state);
+  ros::Subscriber b = nh.subscribe<cell_msgs::RobotStatus>("robot/status", 400, on_status);
+  ros::ServiceClient reset = nh.serviceClient<std_srvs::Trigger>("safety/reset");
+  // The person enters through the left sliding door at about 3.3 s and stays; run to 8 s.
+  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(120.0);
+  bool reset_tried = false, reset_refused = false;
+  while (ros::WallTime::now() < deadline)
+  {
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      if (last_stamp > 1008.0)
+        break;
+    }
+    bool try_reset = false;
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      try_reset = !reset_tried && sst_at > 0.0 && last_stamp > sst_at + 1.0;
+    }
+    if (try_reset && reset.waitForExistence(ros::Duration(2.0)))
+    {
+      std_srvs::Trigger t;
+      reset_tried = reset.call(t);
+      reset_refused = reset_tried && !t.response.success;
+    }
+    ros::WallDuration(0.05).sleep();
+  }
+  std::lock_guard<std::mutex> lock(mutex);
+  ASSERT_GT(last_stamp, 1008.0) << "the scenario did not run";
+  EXPECT_NE(sequence.find("COLLABORATIVE_CAP"), std::string::npos) << sequence;
+  EXPECT_NEAR(cap_speed, 100.0, 2.0) << "the robot worked at its 100 mm/s while the cell was empty";
+  EXPECT_NE(sequence.find("COLLABORATIVE_CAP EMERGENCY_STOP"), std::string::npos) << sequence;
+  EXPECT_GT(sst_at, 1002.0) << "not before the person came";
+  EXPECT_TRUE(brakes) << "Safe Stand Still: brakes on, motors off";
+  EXPECT_LT(moved_after_sst, 1e-6) << "nothing moves until a reset";
+  EXPECT_TRUE(reset_tried);
+  EXPECT_TRUE(reset_refused) << "a reset with the person inside (and the cameras failed) is refused";
+  EXPECT_EQ(last_state, "EMERGENCY_STOP");
+}
+
+int main(int argc, char** argv)
+{
+  testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, "safety_fig19");
+  ros::AsyncSpinner spinner(2);
+  spinner.start();
+  return RUN_ALL_TESTS();
+}

@@ -1,0 +1,5 @@
+# One entry of the safety manager's event log: a state change, a command, a reset.
+Header header
+string from
+string to
+string cause

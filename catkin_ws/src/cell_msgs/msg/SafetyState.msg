@@ -1,0 +1,14 @@
+# The safety manager's state: what it commands and why (paper sections 2, 3.1, 4, 6.3).
+Header header                     # stamp: steady-clock decision time as ROS time of the data clock
+string state                      # STARTING, STOPPED, FULL_SPEED, REDUCED_SPEED, COLLABORATIVE_CAP, PROTECTIVE_STOP, EMERGENCY_STOP
+uint8 mode                        # as cell_msgs/SpeedCommand: MODE_RUN, MODE_PROTECTIVE_STOP, MODE_EMERGENCY_STOP
+string rule                       # the rule that decided
+string[] reasons                  # the inputs behind it, one line each
+float64 scaling
+bool speed_limit_active
+float64 speed_limit_mm_s
+bool spindle_allowed
+bool reset_needed
+string phase                      # SO, QA, AF, FP, MF or unknown
+bool communication_active
+bool enter_requested
