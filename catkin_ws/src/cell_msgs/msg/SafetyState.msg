@@ -1,5 +1,5 @@
 # The safety manager's state: what it commands and why (paper sections 2, 3.1, 4, 6.3).
-Header header                     # stamp: steady-clock decision time as ROS time of the data clock
+Header header                     # stamp: when it was decided (ROS clock: /clock in simulation)
 string state                      # STARTING, STOPPED, FULL_SPEED, REDUCED_SPEED, COLLABORATIVE_CAP, PROTECTIVE_STOP, EMERGENCY_STOP
 uint8 mode                        # as cell_msgs/SpeedCommand: MODE_RUN, MODE_PROTECTIVE_STOP, MODE_EMERGENCY_STOP
 string rule                       # the rule that decided
