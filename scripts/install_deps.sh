@@ -23,7 +23,7 @@ PACKAGES=(
   ros-sensor-msgs ros-visualization-msgs ros-diagnostic-msgs
   # Python bindings of the messages, for rostopic, rosbag and the plotting scripts
   python3-std-msgs python3-sensor-msgs python3-geometry-msgs python3-visualization-msgs
-  python3-diagnostic-msgs python3-tf2-msgs python3-rosgraph-msgs
+  python3-diagnostic-msgs python3-tf2-msgs python3-rosgraph-msgs python3-std-srvs libstd-srvs-dev
   # robot description, kinematics, TF
   liburdf-dev liburdfdom-dev liburdfdom-tools libkdl-parser-dev liborocos-kdl-dev
   ros-robot-state-publisher libtf2-ros-dev libtf2-eigen-dev libtf2-geometry-msgs-dev

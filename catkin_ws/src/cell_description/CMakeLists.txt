@@ -17,6 +17,7 @@ catkin_package()
 get_filename_component(CELL_REPO_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../../.." REALPATH)
 
 install(DIRECTORY config launch rviz urdf DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+catkin_install_python(PROGRAMS scripts/cell_status.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
   include_directories(${catkin_INCLUDE_DIRS})
@@ -68,4 +69,38 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_safety_fig19 ${catkin_LIBRARIES})
   add_rostest_gtest(test_lockstep_matches_core test/sim_lockstep.test test/nodes/lockstep_matches_core.cpp)
   target_link_libraries(test_lockstep_matches_core ${catkin_LIBRARIES})
+
+  # The fault table (README, "Faults and reactions"): every fault of the simulator's list, in the
+  # empty cell and with a person near the robot, and the documented reaction to it:
+  # fault file, cell, first state after the onset, the state it ends in.
+  set(FAULT_TABLE
+      "camera_silent empty_cell COLLABORATIVE_CAP COLLABORATIVE_CAP"
+      "camera_silent person_near EMERGENCY_STOP EMERGENCY_STOP"
+      "camera_frozen empty_cell COLLABORATIVE_CAP COLLABORATIVE_CAP"
+      "camera_frozen person_near EMERGENCY_STOP EMERGENCY_STOP"
+      "camera_low_rate empty_cell COLLABORATIVE_CAP COLLABORATIVE_CAP"
+      "camera_low_rate person_near EMERGENCY_STOP EMERGENCY_STOP"
+      "camera_blinded empty_cell COLLABORATIVE_CAP COLLABORATIVE_CAP"
+      "camera_blinded person_near EMERGENCY_STOP EMERGENCY_STOP"
+      "camera_drift empty_cell COLLABORATIVE_CAP PROTECTIVE_STOP"
+      "camera_drift person_near EMERGENCY_STOP EMERGENCY_STOP"
+      "joint_states_delay empty_cell COLLABORATIVE_CAP COLLABORATIVE_CAP"
+      "joint_states_delay person_near EMERGENCY_STOP EMERGENCY_STOP"
+      "joint_states_stop empty_cell COLLABORATIVE_CAP EMERGENCY_STOP"
+      "joint_states_stop person_near EMERGENCY_STOP EMERGENCY_STOP"
+      "scanner_silent empty_cell PROTECTIVE_STOP PROTECTIVE_STOP"
+      "scanner_silent person_near PROTECTIVE_STOP PROTECTIVE_STOP")
+  add_executable(test_fault_reaction EXCLUDE_FROM_ALL test/nodes/fault_reaction.cpp)
+  target_include_directories(test_fault_reaction PRIVATE ${GTEST_INCLUDE_DIRS})
+  target_link_libraries(test_fault_reaction ${catkin_LIBRARIES} ${GTEST_LIBRARIES})
+  add_dependencies(tests test_fault_reaction)
+  foreach(row ${FAULT_TABLE})
+    separate_arguments(row)
+    list(GET row 0 fault)
+    list(GET row 1 cell)
+    list(GET row 2 first)
+    list(GET row 3 final)
+    add_rostest(test/fault_reaction.test DEPENDENCIES test_fault_reaction
+                ARGS fault:=${fault} cell:=${cell} first_state:=${first} final_state:=${final})
+  endforeach()
 endif()

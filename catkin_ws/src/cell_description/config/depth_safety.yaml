@@ -30,6 +30,7 @@ recompute_on_joint_states: true
 
 # DistanceFusion: the minimum over the working cameras and eq. 10.
 cameras: [kinect_inner_left, kinect_inner_right]
+require_all_cameras: true     # one camera down leaves what only it sees unwatched: a camera-side fault (the scanners decide)
 d_min_m: 0.05
 d_max_m: 0.25
 max_sample_age_s: 0.1         # a camera's distance stays usable this long (steady s)

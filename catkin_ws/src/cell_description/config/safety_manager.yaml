@@ -8,12 +8,17 @@ continuous_scaling: false     # false: the constant v_slow of the experiments; t
 v_slow_mm_s: 20.0
 collaborative_cap_mm_s: 250.0 # ISO 10218-1: open doors, speed limitation on, cameras failed with the cell empty
 motion_at_start: true         # no start gesture needed (the gesture tracking is not there yet)
+fault_clear_s: 1.0            # a camera-side or scanner fault counts until gone this long (steady s): no flapping
+start_settle_s: 1.0           # STARTING until the scanners, cell I/O and joint states are good this long (steady s)
 initial_phase: MF             # SO, QA, AF, FP, MF (changed on safety/set_phase)
 command_publishers: []        # node names whose safety/command and safety/set_phase count
 event_log_file: ""            # also append the events here
 rate_hz: 100.0                # speed commands at least this often (steady timer)
-inputs:                       # each must keep coming at least this often (steady s)
-  distance: {max_age_s: 0.1}
-  scanners: {max_age_s: 0.1}
-  cell_io: {max_age_s: 0.2}
-  joint_states: {max_age_s: 0.05}
+inputs:                       # each must keep coming at least this often (steady s); set for the
+                              # simulated cell on 2 cores, where the manager's threads stall up to
+                              # ~0.1 s under load (a stall must not read as a fault; on a real-time
+                              # host lower them)
+  distance: {max_age_s: 0.15}   # published at >= 50 Hz
+  scanners: {max_age_s: 0.15}   # with every scan (33 Hz) and a watchdog
+  cell_io: {max_age_s: 0.3}     # 20 Hz
+  joint_states: {max_age_s: 0.1}  # 200 Hz

@@ -21,9 +21,11 @@ tracking:
 health:
   min_rate_hz: 25.0     # the scanners send a scan about every 30 ms
   max_invalid_fraction: 0.5
-  max_age_s: 0.1        # steady seconds without a scan before the scanner is silent
+  max_age_s: 0.15       # steady seconds without a scan (5 periods) before the scanner is silent
   max_repeats: 3        # identical scans in a row before "frozen"
-max_scan_skew_s: 0.05   # the two scanners' newest scans must be this close (data time)
+max_scan_skew_s: 0.1    # the two scanners' newest scans must be this close (data time): 3 scan
+                        # periods; a scan or two queued behind the other's on a busy host is not a
+                        # lagging scanner (seen at 0.079 s on 2 cores), a silent one is max_age_s's
 max_joint_age_s: 0.2    # steady seconds without joint states before the reference is stale
 cabin: [[-2.5, -1.8], [2.5, -1.8], [2.5, 1.8], [-2.5, 1.8]]
 # Zone banks, the first that applies is active. phases: the working phases it is for (SO, QA,

@@ -15,8 +15,11 @@
   <arg name="depth_config" default="$(find cell_description)/config/depth_safety.yaml" doc="parameters of the depth pipeline"/>
   <arg name="scanners" default="true" doc="the laser scanners' zones, persons and health (launch/include/scanner_zones.launch)"/>
   <arg name="scanner_config" default="$(find cell_description)/config/scanner_zones.yaml" doc="zones and detection parameters of the scanners"/>
-  <arg name="safety" default="false" doc="the safety manager (launch/include/safety_manager.launch): the robot then follows its speed commands; needs distance and scanners"/>
+  <arg name="safety" default="$(eval arg('distance') and arg('scanners'))" doc="the safety manager (launch/include/safety_manager.launch): the robot then follows its speed commands; needs distance and scanners (on with both)"/>
   <arg name="safety_config" default="$(find cell_description)/config/safety_manager.yaml" doc="rules and watchdogs of the safety manager"/>
+  <arg name="sim_nice" default="10" doc="nice value of the simulator's threads (0-19): 10 lets the pipeline it feeds go first (latency measurements), but a starved simulator is a cell whose sensors all stall"/>
+  <arg name="fault_file" default="" doc="add the faults of this file (config/faults/) to the scenario's"/>
+  <arg name="status" default="true" doc="print a one-line status of the cell every second (scripts/cell_status.py)"/>
   <arg name="record" default="" doc="record what a replay needs to this bag file (absolute path)"/>
 
   <!-- Everything runs on the simulator's /clock. -->
@@ -36,6 +39,8 @@
     <param name="lockstep" value="$(arg lockstep)"/>
     <rosparam param="lockstep_ack_topics" subst_value="true">$(arg lockstep_ack_topics)</rosparam>
     <param name="exit_at_end" value="$(arg exit_at_end)"/>
+    <param name="fault_file" value="$(arg fault_file)"/>
+    <param name="nice" value="$(arg sim_nice)"/>
   </node>
 
   <include if="$(arg filtering)" file="$(find cell_description)/launch/include/depth_pipeline.launch">
@@ -69,6 +74,8 @@
       <arg name="manager" value="$(arg manager)"/>
     </include>
   </group>
+
+  <node if="$(arg status)" pkg="cell_description" type="cell_status.py" name="cell_status" output="screen"/>
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(arg rviz_config)"/>
 </launch>

@@ -556,9 +556,10 @@ StepOutputs CellSimulator::step()
   {
     next_joint_ns_ += kJointPeriod;
     const FaultSpec* delay = nullptr;
+    out.robot_status = jointSample();
     if (!faultActive(FaultSpec::Type::JointStatesStop, ""))
     {
-      JointStateSample sample = jointSample();
+      JointStateSample sample = *out.robot_status;
       if (faultActive(FaultSpec::Type::JointStatesDelay, "", &delay))
       {
         delayed_release_.push_back(now_ns_ + toNs(delay->delay_s));

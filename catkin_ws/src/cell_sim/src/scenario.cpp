@@ -484,17 +484,24 @@ std::string FaultSpec::describe() const
   return s;
 }
 
-Scenario parseScenario(const std::string& yaml_text, const std::string& origin)
+namespace
 {
-  YAML::Node root;
+YAML::Node loadYaml(const std::string& yaml_text, const std::string& origin)
+{
   try
   {
-    root = YAML::Load(yaml_text);
+    return YAML::Load(yaml_text);
   }
   catch (const YAML::Exception& e)
   {
     throw ScenarioError(origin + ": not valid YAML: " + e.what());
   }
+}
+}  // namespace
+
+Scenario parseScenario(const std::string& yaml_text, const std::string& origin)
+{
+  const YAML::Node root = loadYaml(yaml_text, origin);
   const Field top(root, "", origin);
   top.allowOnly({ "name", "description", "duration_s", "seed", "robot", "cell", "people", "door_actions", "faults", "sensors" });
   Scenario s;
@@ -552,14 +559,32 @@ Scenario parseScenario(const std::string& yaml_text, const std::string& origin)
   return s;
 }
 
-Scenario loadScenario(const std::string& path)
+namespace
+{
+std::string readText(const std::string& path, const char* what)
 {
   std::ifstream in(path);
   if (!in)
-    throw ScenarioError(path + ": cannot read the scenario file");
+    throw ScenarioError(path + ": cannot read the " + what);
   std::stringstream text;
   text << in.rdbuf();
-  return parseScenario(text.str(), path);
+  return text.str();
 }
+}  // namespace
+
+Scenario loadScenario(const std::string& path) { return parseScenario(readText(path, "scenario file"), path); }
+
+std::vector<FaultSpec> parseFaults(const std::string& yaml_text, const std::string& origin)
+{
+  const YAML::Node root = loadYaml(yaml_text, origin);
+  const Field top(root, "", origin);
+  top.allowOnly({ "description", "faults" });
+  std::vector<FaultSpec> faults;
+  for (const auto& f : top["faults"].items())
+    faults.push_back(parseFault(f));
+  return faults;
+}
+
+std::vector<FaultSpec> loadFaults(const std::string& path) { return parseFaults(readText(path, "fault file"), path); }
 
 }  // namespace cell_sim

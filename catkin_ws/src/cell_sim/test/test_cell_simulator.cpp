@@ -270,7 +270,7 @@ faults:
   - {at: 0.2, duration_s: 0.5, type: scanner_silent, scanner: scanner_2}
 )";
   CellSimulator sim(cell(), sensors(), scenario(faults, 1.3));
-  int left_silent = 0, left_slow = 0, scans2_silent = 0, js_stopped = 0, js_late = 0;
+  int left_silent = 0, left_slow = 0, scans2_silent = 0, js_stopped = 0, js_late = 0, status_late = 0, statuses = 0;
   std::vector<cv::Mat> frozen;
   double blinded_invalid = 0;
   int blinded_frames = 0;
@@ -294,6 +294,12 @@ faults:
     for (const auto& s : out.scans)
       if (s.scanner == "scanner_2" && t >= 0.2 && t < 0.7)
         ++scans2_silent;
+    if (out.robot_status)
+    {
+      ++statuses;
+      if (out.robot_status->stamp_s != t)
+        ++status_late;
+    }
     for (const auto& js : out.joint_states)
     {
       if (js.stamp_s >= 0.2 && js.stamp_s < 0.5)
@@ -312,6 +318,8 @@ faults:
   EXPECT_EQ(scans2_silent, 0);
   EXPECT_EQ(js_stopped, 0);
   EXPECT_NEAR(js_late, 60, 3) << "0.3 s of 200 Hz joint states, 0.1 s late";
+  EXPECT_NEAR(statuses, 260, 2) << "the controller's status at 200 Hz throughout, joint-state faults or not";
+  EXPECT_EQ(status_late, 0);
 }
 
 TEST(CellSimulator, DriftedCameraSeesTheCellFromElsewhere)

@@ -20,12 +20,16 @@ robot:
     - {axes: [0.5, 0, 0, 0, 0, 1, 0], speed_mm_s: 80}
 )";
 
-// Runs the parser on `text` and returns the error message ("" if it loaded).
-std::string errorOf(const std::string& text)
+// Runs the scenario parser (or the fault-file parser) on `text` and returns the error message
+// ("" if it loaded).
+std::string errorOf(const std::string& text, bool fault_file = false)
 {
   try
   {
-    parseScenario(text, "test.yaml");
+    if (fault_file)
+      parseFaults(text, "test.yaml");
+    else
+      parseScenario(text, "test.yaml");
   }
   catch (const ScenarioError& e)
   {
@@ -123,4 +127,29 @@ TEST(Scenario, UnknownKeysAndBadValuesAreNamed)
   EXPECT_NE(errorOf(std::string(kMinimal).replace(std::string(kMinimal).find("speed_mm_s: 80"), 14, "speed_mm_s: 0"))
                 .find("speed_mm_s: must be > 0"),
             std::string::npos);
+}
+
+TEST(Scenario, FaultFilesLoadAndBadOnesAreNamed)
+{
+  const std::string dir = cell_model::findPackagePath("cell_description") + "/config/faults";
+  int count = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir))
+  {
+    if (entry.path().extension() != ".yaml")
+      continue;
+    std::vector<FaultSpec> faults;
+    EXPECT_NO_THROW(faults = loadFaults(entry.path().string())) << entry.path();
+    EXPECT_FALSE(faults.empty()) << entry.path();
+    ++count;
+  }
+  EXPECT_GE(count, 7) << "one file per kind of fault the simulator has";
+
+  const auto faults = parseFaults("faults: [{at: 2, type: camera_silent, camera: kinect_inner_left, duration_s: 1}]\n", "f.yaml");
+  ASSERT_EQ(faults.size(), 1u);
+  EXPECT_EQ(faults[0].type, FaultSpec::Type::CameraSilent);
+  EXPECT_DOUBLE_EQ(faults[0].at_s, 2.0);
+  EXPECT_DOUBLE_EQ(faults[0].duration_s, 1.0);
+  EXPECT_NE(errorOf("faults: [{at: 1, type: scanner_silent}]\n", true).find("missing key 'scanner'"), std::string::npos);
+  EXPECT_NE(errorOf("fault: []\n", true).find("fault: unknown key"), std::string::npos);
+  EXPECT_NE(errorOf("description: nothing\n", true).find("missing key 'faults'"), std::string::npos);
 }

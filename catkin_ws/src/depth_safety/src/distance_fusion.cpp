@@ -188,8 +188,10 @@ FusedResult DistanceFusion::fuse(double now) const
       }
     }
   }
-  r.valid = r.camera >= 0;
-  if (!r.valid)
+  const auto working = static_cast<std::size_t>(std::count(r.camera_used.begin(), r.camera_used.end(), true));
+  if (!std::isfinite(r.distance_m))
+    r.camera = -1;  // nothing within rho: no camera "saw" it
+  if (working == 0)
   {
     r.reasons.push_back("no working camera: the distance is unknown");
     r.distance_m = std::numeric_limits<double>::quiet_NaN();
@@ -200,9 +202,15 @@ FusedResult DistanceFusion::fuse(double now) const
         r.stamp_s = std::max(r.stamp_s, c.sample.stamp_s);
     return r;
   }
-  if (!std::isfinite(r.distance_m))
-    r.camera = -1;  // nothing within rho: no camera "saw" it
   r.stamp_s = oldest;
+  r.valid = !config_.require_all_cameras || working == cameras_.size();
+  if (!r.valid)
+  {
+    r.reasons.push_back("only " + std::to_string(working) + " of " + std::to_string(cameras_.size()) +
+                        " cameras working: part of the cell is unwatched (require_all_cameras)");
+    r.alpha = 0.0;
+    return r;
+  }
   // Nothing within rho says "at least rho": with S_p beyond rho that is not far enough.
   r.alpha = velocityScaling(std::isfinite(r.distance_m) ? r.distance_m : config_.rho_m, r.d_min_m, r.d_max_m);
   return r;

@@ -68,10 +68,31 @@ TEST(DistanceFusion, MinimumOverWorkingCamerasSaysWhich)
   EXPECT_EQ(r.camera, 1);
   EXPECT_NEAR(r.alpha, (0.12 - 0.05) / 0.2, 1e-12);
   EXPECT_EQ(r.camera_used, (std::vector<bool>{ true, true }));
-  // The right camera turns unhealthy: only the left one counts.
+  // The right camera turns unhealthy: by default that is a camera-side fault (what only the
+  // right camera sees is unwatched); the left camera's minimum is still given for display.
   f.onHealth(1, false, "frame rate 10 Hz", 0.02);
   r = f.fuse(0.03);
+  EXPECT_FALSE(r.valid);
+  EXPECT_EQ(r.alpha, 0.0);
   EXPECT_DOUBLE_EQ(r.distance_m, 0.30);
+  EXPECT_EQ(r.camera_used, (std::vector<bool>{ true, false }));
+  ASSERT_EQ(r.reasons.size(), 2u);
+  EXPECT_NE(r.reasons[0].find("frame rate"), std::string::npos);
+  EXPECT_NE(r.reasons[1].find("only 1 of 2 cameras"), std::string::npos);
+}
+
+TEST(DistanceFusion, WithoutRequireAllCamerasTheWorkingOnesDecide)
+{
+  FusionConfig c = twoCameras();
+  c.require_all_cameras = false;
+  DistanceFusion f(c);
+  f.onHealth(0, true, "", 0.0);
+  f.onHealth(1, false, "frame rate 10 Hz", 0.0);
+  f.onSample(0, sample(1.0, 0.30, 0.0));
+  f.onSample(1, sample(1.0, 0.12, 0.0));
+  const FusedResult r = f.fuse(0.03);
+  ASSERT_TRUE(r.valid);
+  EXPECT_DOUBLE_EQ(r.distance_m, 0.30) << "the unhealthy camera's nearer value is not used";
   EXPECT_EQ(r.camera, 0);
   EXPECT_EQ(r.camera_used, (std::vector<bool>{ true, false }));
   ASSERT_FALSE(r.reasons.empty());
@@ -90,7 +111,10 @@ TEST(DistanceFusion, NothingUsableIsInvalidNeverClear)
   f.onSample(0, sample(1.0, INFINITY, 0.0));
   f.onSample(1, sample(1.0, INFINITY, 0.0, false));
   r = f.fuse(0.05);
-  ASSERT_TRUE(r.valid) << "the left camera sees nothing within rho: that is a valid answer";
+  EXPECT_FALSE(r.valid) << "the right camera's sample is not valid";
+  f.onSample(1, sample(1.0, INFINITY, 0.0));
+  r = f.fuse(0.05);
+  ASSERT_TRUE(r.valid) << "both cameras see nothing within rho: that is a valid answer";
   EXPECT_TRUE(std::isinf(r.distance_m));
   EXPECT_EQ(r.camera, -1);
   EXPECT_DOUBLE_EQ(r.alpha, 1.0);

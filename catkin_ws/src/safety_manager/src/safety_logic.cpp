@@ -70,6 +70,10 @@ void SafetyConfig::validate() const
     throw std::invalid_argument("d_max_m must be below 10 m");
   if (!(hysteresis_m >= 0.0 && hysteresis_m < d_max_m - d_min_m))
     throw std::invalid_argument("hysteresis_m must be in [0, d_max_m - d_min_m)");
+  if (!(fault_clear_s >= 0.0 && fault_clear_s < 60.0))
+    throw std::invalid_argument("fault_clear_s must be in [0, 60) s");
+  if (!(start_settle_s >= 0.0 && start_settle_s < 60.0))
+    throw std::invalid_argument("start_settle_s must be in [0, 60) s");
   if (!(resume_dwell_s >= 0.0 && resume_dwell_s < 60.0))
     throw std::invalid_argument("resume_dwell_s must be in [0, 60) s");
   if (!(v_slow_mm_s > 0.0 && v_slow_mm_s <= collaborative_cap_mm_s))
@@ -124,7 +128,7 @@ struct SafetyLogic::Faults
   bool person_inside = false;        // the scanners see someone in the cabin
 };
 
-SafetyLogic::Faults SafetyLogic::faults(double now_s) const
+SafetyLogic::Faults SafetyLogic::rawFaults(double now_s) const
 {
   Faults f;
   auto stale = [&](const char* what, double at, const InputWatch& watch, std::vector<std::string>& into) {
@@ -165,6 +169,26 @@ SafetyLogic::Faults SafetyLogic::faults(double now_s) const
     f.person_inside = scanners_->persons_in_cabin > 0 || scanners_->protective_intruded;
   }
   stale("cell I/O", cell_at_, config_.cell_io, f.other);
+  return f;
+}
+
+SafetyLogic::Faults SafetyLogic::faults(double now_s)
+{
+  Faults f = rawFaults(now_s);
+  if (!started_)
+    return f;  // before the start the settle time debounces, and nothing moves
+  auto hold = [&](std::vector<std::string>& reasons, double& last_at, const char* what) {
+    if (!reasons.empty())
+      last_at = now_s;
+    else if (now_s - last_at < config_.fault_clear_s)
+    {
+      std::ostringstream s;
+      s << what << " gone " << now_s - last_at << " s ago: held for fault_clear_s (" << config_.fault_clear_s << " s)";
+      reasons.push_back(s.str());
+    }
+  };
+  hold(f.camera, camera_fault_at_, "camera-side fault");
+  hold(f.scanner, scanner_fault_at_, "scanner fault");
   return f;
 }
 
@@ -260,11 +284,20 @@ Decision SafetyLogic::evaluate(double now_s)
   const bool cell_empty = f.scanner.empty() && !f.person_inside;
   d.spindle_allowed = doors_closed && cell_empty;
 
-  // Until the scanners, the cell I/O and the joint states have been good once, the cell is
-  // starting: stopped, not latched (a cell coming up, its sensors still settling, needs no
-  // reset). The cameras are not waited for: without them the scanners decide (fig. 19).
-  if (f.scanner.empty() && f.other.empty() && now_s - joints_at_ <= config_.joint_states.max_age_s)
-    started_ = true;
+  // Until the scanners, the cell I/O and the joint states have been good for start_settle_s
+  // without a break, the cell is starting: stopped, not latched (a cell coming up, its sensors
+  // still settling, needs no reset). The cameras are not waited for: without them the scanners
+  // decide (fig. 19).
+  if (!started_)
+  {
+    const Faults raw = rawFaults(now_s);  // the settle time is the start's own debounce
+    const bool good = raw.scanner.empty() && raw.other.empty() && now_s - joints_at_ <= config_.joint_states.max_age_s;
+    if (!good)
+      good_since_ = -1.0;
+    else if (good_since_ < 0.0)
+      good_since_ = now_s;
+    started_ = good && now_s - good_since_ >= config_.start_settle_s;
+  }
   const bool all_seen = started_;
   // Emergency stops (Safe Stand Still), latched: the stricter channel wins.
   std::string latch;
@@ -286,7 +319,7 @@ Decision SafetyLogic::evaluate(double now_s)
   {
     d.mode = Decision::Mode::ProtectiveStop;
     d.state = "STARTING";
-    d.rule = "waiting for the scanners, the cell I/O and the joint states";
+    d.rule = "waiting for the scanners, the cell I/O and the joint states to settle";
     all_reasons({ &f.camera, &f.scanner, &f.other });
   }
   else if (latched_)
@@ -350,7 +383,9 @@ Decision SafetyLogic::evaluate(double now_s)
     if (camera_fault_cell_empty)
       add_cap(config_.collaborative_cap_mm_s, "camera-side fault, the scanners see an empty cell: collaborative cap");
     if (!camera_fault_cell_empty && level_ == Level::Reduced && !config_.continuous_scaling)
-      add_cap(config_.v_slow_mm_s, "a person within d_max");
+      add_cap(config_.v_slow_mm_s, distance_ && distance_->distance_m <= config_.d_max_m
+                                       ? "a person within d_max"
+                                       : "resuming: the distance must stay above d_max plus the hysteresis for the dwell time");
 
     std::string stop;
     if (!f.other.empty())

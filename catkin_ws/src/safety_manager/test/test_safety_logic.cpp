@@ -25,7 +25,14 @@ struct Cell
   bool protective = false, scanners_ok = true, doors_closed = true, estop = false;
   bool feed_distance = true, feed_scanners = true, feed_cell = true, feed_joints = true;
 
-  explicit Cell(SafetyConfig c = SafetyConfig()) : config(c), logic(c) {}
+  // Without the start-up's settle time unless asked (its own test below).
+  static SafetyConfig instantStart()
+  {
+    SafetyConfig c;
+    c.start_settle_s = 0.0;
+    return c;
+  }
+  explicit Cell(SafetyConfig c = instantStart()) : config(c), logic(c) {}
 
   Decision step(double dt = 0.03)
   {
@@ -95,6 +102,7 @@ TEST(SafetyConfig, ABadConfigurationNamesTheField)
   EXPECT_NE(error([](SafetyConfig& c) { c.v_slow_mm_s = 0; }).find("v_slow_mm_s"), std::string::npos);
   EXPECT_NE(error([](SafetyConfig& c) { c.scanners.max_age_s = 0; }).find("inputs.scanners.max_age_s"), std::string::npos);
   EXPECT_NE(error([](SafetyConfig& c) { c.resume_dwell_s = -1; }).find("resume_dwell_s"), std::string::npos);
+  EXPECT_NE(error([](SafetyConfig& c) { c.start_settle_s = -1; }).find("start_settle_s"), std::string::npos);
   EXPECT_EQ(error([](SafetyConfig&) {}), "accepted");
 }
 
@@ -117,10 +125,29 @@ TEST(SafetyLogic, NothingYetIsAStopNeverClear)
   // Once the scanners, the cell I/O and the joint states are good, the cameras are not waited
   // for; losing an input afterwards is a fault like any other (here: latched, since the cameras
   // are gone and the scanners too).
-  logic.onScanners({ true, 0, false, {} }, 1.02);
-  logic.onJointStates(1.02);
-  EXPECT_EQ(logic.evaluate(1.03).state, "STOPPED");
-  EXPECT_EQ(logic.evaluate(2.0).mode, Mode::EmergencyStop);
+  auto feed = [&](double t) {
+    logic.onScanners({ true, 0, false, {} }, t);
+    logic.onCell({ true, false, false }, t);
+    logic.onJointStates(t);
+    return logic.evaluate(t + 0.001);
+  };
+  double t = 1.02;
+  for (; t < 1.02 + 0.95; t += 0.03)
+    ASSERT_EQ(feed(t).state, "STARTING") << "settling (start_settle_s 1 s), at " << t;
+  // A flicker of the scanners restarts the settle time: no emergency stop, still starting.
+  logic.onScanners({ false, 0, false, { "scanner_2: its newest scan is 0.079 s older" } }, t);
+  d = logic.evaluate(t + 0.001);
+  EXPECT_EQ(d.state, "STARTING");
+  EXPECT_NE(d.mode, Mode::EmergencyStop);
+  t += 0.03;
+  for (const double end = t + 0.95; t < end; t += 0.03)
+    ASSERT_EQ(feed(t).state, "STARTING") << "the settle time starts again after the flicker, at " << t;
+  for (const double end = t + 0.1; t < end; t += 0.03)
+    d = feed(t);
+  EXPECT_EQ(d.state, "STOPPED") << "settled; the cameras are not waited for";
+  // Losing an input afterwards is a fault like any other (here: latched, since the cameras are
+  // gone and now the scanners too).
+  EXPECT_EQ(logic.evaluate(t + 1.0).mode, Mode::EmergencyStop);
 }
 
 TEST(SafetyLogic, MotionNeedsAStartAndCommandsNeedCommunication)
@@ -190,7 +217,7 @@ TEST(SafetyLogic, SpeedAndSeparationSlowStopAndResumeWithHysteresisAndDwell)
 
 TEST(SafetyLogic, ContinuousScalingUsesAlpha)
 {
-  SafetyConfig config;
+  SafetyConfig config = Cell::instantStart();
   config.continuous_scaling = true;
   Cell c(config);
   c.start();
@@ -248,8 +275,11 @@ TEST(SafetyLogic, CameraFaultsFallBackOnTheScanners)
     c.distance_valid = true;
     c.discontinuity = false;
     c.feed_distance = c.feed_joints = true;
-    EXPECT_EQ(c.run(1.0).mode, Mode::EmergencyStop) << "fault " << fault;
+    EXPECT_EQ(c.run(0.5).mode, Mode::EmergencyStop) << "fault " << fault;
     std::string why;
+    EXPECT_FALSE(c.logic.requestReset(c.t, &why)) << "the camera fault is held for fault_clear_s";
+    EXPECT_NE(why.find("fault_clear_s"), std::string::npos) << why;
+    EXPECT_EQ(c.run(0.7).mode, Mode::EmergencyStop) << "fault " << fault;
     EXPECT_FALSE(c.logic.onCommand(Command::StartMotion, c.t, &why)) << "a start does not override it";
     EXPECT_TRUE(c.logic.requestReset(c.t, &why)) << why;
     d = c.step();
@@ -257,6 +287,34 @@ TEST(SafetyLogic, CameraFaultsFallBackOnTheScanners)
     EXPECT_TRUE(c.logic.onCommand(Command::StartMotion, c.t, &why)) << why;
     EXPECT_EQ(c.run(1.5).state, "FULL_SPEED");
   }
+}
+
+TEST(SafetyLogic, AFlappingFaultIsHeldUntilGoneForFaultClear)
+{
+  Cell c;
+  c.start();
+  // A camera at the edge of its limits: the distance valid every other time.
+  for (int i = 0; i < 40; ++i)
+  {
+    c.distance_valid = i % 2 == 1;
+    const Decision d = c.step();
+    ASSERT_EQ(d.state, "COLLABORATIVE_CAP") << "step " << i << ": " << d.rule;
+  }
+  c.distance_valid = true;
+  Decision d = c.run(0.9);
+  EXPECT_EQ(d.state, "COLLABORATIVE_CAP") << "gone 0.9 s: still held";
+  d = c.run(0.2);
+  EXPECT_EQ(d.state, "PROTECTIVE_STOP") << "gone over fault_clear_s: the way up starts from a stop";
+  EXPECT_EQ(c.run(1.2).state, "FULL_SPEED");
+  // A scanner flapping: a protective stop throughout (the cameras work), not flapping with it.
+  for (int i = 0; i < 40; ++i)
+  {
+    c.scanners_ok = i % 2 == 1;
+    ASSERT_EQ(c.step().state, "PROTECTIVE_STOP") << "step " << i;
+  }
+  c.scanners_ok = true;
+  EXPECT_EQ(c.run(0.9).state, "PROTECTIVE_STOP");
+  EXPECT_EQ(c.run(1.3).state, "FULL_SPEED");
 }
 
 TEST(SafetyLogic, TheResetNeedsTheCellClearAndEveryFaultGone)
@@ -280,6 +338,9 @@ TEST(SafetyLogic, TheResetNeedsTheCellClearAndEveryFaultGone)
   EXPECT_NE(why.find("scanners"), std::string::npos) << why;
   c.scanners_ok = true;
   c.step();
+  EXPECT_FALSE(c.logic.requestReset(c.t, &why)) << "the faults are held for fault_clear_s";
+  EXPECT_NE(why.find("fault_clear_s"), std::string::npos) << why;
+  c.run(1.1);
   EXPECT_TRUE(c.logic.requestReset(c.t, &why)) << why;
   EXPECT_EQ(c.step().state, "STOPPED");
 }

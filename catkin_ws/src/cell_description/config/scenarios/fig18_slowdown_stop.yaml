@@ -1,6 +1,7 @@
 # Paper fig. 18: coexistence with working cameras. The robot polishes at 50 mm/s; the operator
-# comes in through the front doors, reaches towards the tool (the robot slows to 20 mm/s once
-# d_near <= 0.25 m and stops in the Safe Tool Zone at <= 0.05 m), then leaves (the robot resumes).
+# comes in through the front doors and reaches towards the tool in two steps: first to about
+# 0.1 m from it (the robot slows to 20 mm/s once d_near <= 0.25 m), then to it (the robot stops
+# in the Safe Tool Zone at <= 0.05 m); then they leave and the robot resumes.
 name: fig18_slowdown_stop
 description: approach, slow down, protective stop and resume with working cameras
 duration_s: 16
@@ -21,5 +22,6 @@ people:
     start: {xy: [-0.3, 2.6], heading_deg: -90}
     actions:
       - {at: 0.5, walk: {to: [[-0.3, 1.3]], speed_mps: 0.6}}
-      - {at: 3.5, reach: {target: [-0.28, 0.62, 1.08], hand: right, duration_s: 5}}
+      - {at: 3.0, reach: {target: [-0.28, 0.88, 1.08], hand: right, duration_s: 2.5}}
+      - {at: 5.5, reach: {target: [-0.28, 0.62, 1.08], hand: right, duration_s: 3.5}}
       - {at: 9.0, walk: {to: [[-0.3, 2.6]], speed_mps: 1.0}}

@@ -15,16 +15,18 @@ TEST(SafetyFig18, SlowStopAndResumeAndTheRobotObeys)
 {
   ros::NodeHandle nh;
   std::mutex mutex;
-  std::vector<std::pair<double, std::string>> states;  // data time, state (on change)
+  std::vector<std::pair<double, std::string>> states;  // decision time, state (on change)
+  std::vector<cell_msgs::RobotStatusConstPtr> robot;
   double max_speed_in_stz = 0.0, last_speed = -1.0, last_stamp = 0.0;
   bool robot_stz = false;
   auto on_state = [&](const cell_msgs::SafetyStateConstPtr& m) {
     std::lock_guard<std::mutex> lock(mutex);
     if (states.empty() || states.back().second != m->state)
-      states.emplace_back(ros::Time::now().toSec(), m->state);
+      states.emplace_back(m->header.stamp.toSec(), m->state);
   };
   auto on_status = [&](const cell_msgs::RobotStatusConstPtr& m) {
     std::lock_guard<std::mutex> lock(mutex);
+    robot.push_back(m);
     last_speed = m->tcp_speed_mm_s;
     last_stamp = m->header.stamp.toSec();
     if (m->state == cell_msgs::RobotStatus::STATE_PROTECTIVE_STOP)
@@ -62,6 +64,35 @@ TEST(SafetyFig18, SlowStopAndResumeAndTheRobotObeys)
   EXPECT_EQ(sequence.find("EMERGENCY_STOP"), std::string::npos) << sequence;
   EXPECT_TRUE(robot_stz) << "the robot never entered the Safe Tool Zone";
   EXPECT_NEAR(last_speed, 50.0, 1.0) << "back at the programmed 50 mm/s";
+
+  // The simulated TCP speed obeyed each state, once the controller's reaction is over (table 1:
+  // 50 -> 20 mm/s in 0.537 s, 20 -> 0 in 0.339 s; 0.6 and 0.4 s allowed).
+  std::size_t reduced_checked = 0, stopped_checked = 0;
+  double max_speed = 0.0;
+  for (std::size_t i = 0; i < states.size(); ++i)
+  {
+    const double from = states[i].first;
+    const double to = i + 1 < states.size() ? states[i + 1].first : last_stamp;
+    for (const auto& m : robot)
+    {
+      const double t = m->header.stamp.toSec();
+      max_speed = std::max(max_speed, m->tcp_speed_mm_s);
+      if (states[i].second == "REDUCED_SPEED" && t >= from + 0.6 && t < to)
+      {
+        ++reduced_checked;
+        EXPECT_LE(m->tcp_speed_mm_s, 20.0 + 0.5) << "v_slow at " << t;
+      }
+      if (states[i].second == "PROTECTIVE_STOP" && i > 0 && t >= from + 0.4 && t < to)
+      {
+        ++stopped_checked;
+        EXPECT_EQ(m->tcp_speed_mm_s, 0.0) << "Safe Tool Zone at " << t;
+        EXPECT_TRUE(m->motors_on) << "Safe Tool Zone keeps the power on, at " << t;
+      }
+    }
+  }
+  EXPECT_LE(max_speed, 50.0 + 0.5) << "never above the programmed speed";
+  EXPECT_GT(reduced_checked, 20u) << "the reduced speed lasted too short to be checked: " << sequence;
+  EXPECT_GT(stopped_checked, 100u) << "the stop lasted too short to be checked: " << sequence;
 }
 
 int main(int argc, char** argv)

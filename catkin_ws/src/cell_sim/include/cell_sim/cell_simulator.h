@@ -120,6 +120,9 @@ struct StepOutputs
 {
   double time_s = 0.0;
   std::vector<JointStateSample> joint_states;  ///< may be several when a delay fault releases them
+  /// The controller's state at every joint-state step, also while a joint-state fault holds the
+  /// joint states back: it reaches the cell over the safety I/O, not the joint-state link.
+  std::optional<JointStateSample> robot_status;
   std::vector<DepthFrame> depth_frames;
   std::vector<ScanFrame> scans;
   std::optional<CellIOSample> cell_io;

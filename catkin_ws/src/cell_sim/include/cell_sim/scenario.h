@@ -139,5 +139,10 @@ struct Scenario
 /// Parses a scenario file; `origin` names it in error messages. Throws ScenarioError.
 Scenario parseScenario(const std::string& yaml_text, const std::string& origin);
 Scenario loadScenario(const std::string& path);
+/// A fault file (config/faults/): `faults:` with a list in the scenario's fault syntax, and an
+/// optional `description:`. Its faults are added to a scenario's at run time (the simulator's
+/// ~fault_file), so that one scenario can be run with any fault. Throws ScenarioError.
+std::vector<FaultSpec> parseFaults(const std::string& yaml_text, const std::string& origin);
+std::vector<FaultSpec> loadFaults(const std::string& path);
 
 }  // namespace cell_sim

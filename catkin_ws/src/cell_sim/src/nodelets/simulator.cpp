@@ -132,7 +132,18 @@ private:
     try
     {
       const auto model = cell_model::CellModel::fromString(description);
-      sim_ = std::make_unique<CellSimulator>(model, loadSensorsConfig(sensors_file), loadScenario(scenario_file));
+      Scenario scenario = loadScenario(scenario_file);
+      std::string fault_file;
+      if (pnh.getParam("fault_file", fault_file) && !fault_file.empty())
+      {
+        // The same scenario with any fault (config/faults/): the fault tests, and users trying one.
+        for (auto& fault : loadFaults(fault_file))
+        {
+          NODELET_INFO("fault from %s: %s at %.3f s", fault_file.c_str(), fault.describe().c_str(), fault.at_s);
+          scenario.faults.push_back(fault);
+        }
+      }
+      sim_ = std::make_unique<CellSimulator>(model, loadSensorsConfig(sensors_file), std::move(scenario));
     }
     catch (const std::exception& e)
     {
@@ -313,6 +324,8 @@ private:
   void run()
   {
     using Clock = std::chrono::steady_clock;
+    // Behind real time by more than this, the simulated clock slips instead of catching up.
+    constexpr auto kMaxLag = std::chrono::milliseconds(5);
     // The simulator stands in for the world, which costs a real cell's computer nothing: it gives
     // way to the pipeline it feeds (same process, so per thread: this one and its render thread).
     if (nice_ > 0)
@@ -324,7 +337,8 @@ private:
     }
     if (lockstep_)
       waitForAckPublishers();
-    const auto wall_start = Clock::now();
+    auto wall_start = Clock::now();  // moved on when the simulation falls behind (no catching up)
+    const auto run_start = wall_start;
     auto last_status = wall_start;
     double last_status_sim = 0.0;
     double rtf = 0.0;
@@ -339,10 +353,16 @@ private:
       if (realtime_ && !lockstep_)
       {
         // Real time when the CPU keeps up; when it does not, every frame is still produced and
-        // simulated time runs slower (the real-time factor says by how much).
+        // simulated time runs slower (the real-time factor says by how much). Time lost is not
+        // made up: catching up would send the sensors' data in bursts faster than real time,
+        // which overflows the subscribers' queues (lost scans and frames) and is nothing a real
+        // cell does.
         const auto due = wall_start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(t));
-        if (due > Clock::now())
+        const auto now = Clock::now();
+        if (due > now)
           std::this_thread::sleep_until(due);
+        else if (now - due > kMaxLag)
+          wall_start += (now - due) - kMaxLag;
       }
       rosgraph_msgs::ClockPtr clock(new rosgraph_msgs::Clock);
       clock->clock = stamp(t);
@@ -378,7 +398,7 @@ private:
         waitForAcks(out.time_s);
       if (out.finished)
       {
-        const double total = std::chrono::duration<double>(Clock::now() - wall_start).count();
+        const double total = std::chrono::duration<double>(Clock::now() - run_start).count();
         {
           std::lock_guard<std::mutex> lock(sim_mutex_);
           const SimulatorProfile& p = sim_->profile();
@@ -460,9 +480,12 @@ private:
       msg->name = js.names;
       msg->position = js.positions;
       joint_pub_.publish(msg);
-
+    }
+    if (out.robot_status)
+    {
+      const JointStateSample& js = *out.robot_status;
       cell_msgs::RobotStatusPtr status(new cell_msgs::RobotStatus);
-      status->header.stamp = msg->header.stamp;
+      status->header.stamp = stamp(js.stamp_s);
       const ControllerState& c = js.controller;
       status->state = robotState(c.mode);
       status->tcp_speed_mm_s = c.tcp_speed_mm_s;

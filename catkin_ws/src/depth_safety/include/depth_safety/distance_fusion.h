@@ -77,6 +77,10 @@ struct CameraSample
 struct FusionConfig
 {
   std::vector<std::string> cameras;  ///< at least one
+  /// true: the distance is valid only while every camera works. Each camera watches what the
+  /// other cannot see (occlusions), so one failing leaves part of the cell unwatched: a
+  /// camera-side fault (section 6.3: the scanners decide). false: the minimum over the working ones.
+  bool require_all_cameras = true;
   double max_sample_age_s = 0.1;     ///< steady seconds a camera's distance stays usable
   double max_health_age_s = 0.5;     ///< steady seconds a health report stays usable
   double d_min_m = 0.05, d_max_m = 0.25;  ///< eq. 10
@@ -112,7 +116,8 @@ public:
   void onRobotSpeed(double tcp_speed_mps) { tcp_speed_mps_ = tcp_speed_mps; }
   /// The answer now: min over cameras whose health is ok and fresh and whose latest sample is
   /// valid and fresh. A camera with a discontinuity stays in the minimum (the stricter value)
-  /// and raises the flag. No usable camera: invalid (alpha 0), never "clear".
+  /// and raises the flag. No usable camera, or (require_all_cameras) one not usable: invalid
+  /// (alpha 0), never "clear"; the minimum of the working ones is still given for display.
   FusedResult fuse(double steady_now_s) const;
   const FusionConfig& config() const { return config_; }
   const CameraSample& latest(std::size_t camera) const { return cameras_.at(camera).sample; }

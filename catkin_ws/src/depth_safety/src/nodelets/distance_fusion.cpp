@@ -63,6 +63,7 @@ private:
     FusionConfig c;
     c.cameras = { "kinect_inner_left", "kinect_inner_right" };
     pnh.param("cameras", c.cameras, c.cameras);
+    pnh.param("require_all_cameras", c.require_all_cameras, c.require_all_cameras);
     pnh.param("d_min_m", c.d_min_m, c.d_min_m);
     pnh.param("d_max_m", c.d_max_m, c.d_max_m);
     pnh.param("rho_m", c.rho_m, c.rho_m);

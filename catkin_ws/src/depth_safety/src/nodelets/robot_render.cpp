@@ -196,14 +196,19 @@ private:
         return;
       }
       inputs.tool = mounted_tool_;
+      // The expected frame is overdue (a camera stopped or dropped frames): nothing to predict,
+      // and rendering for it at every joint state would only take the GL and the workers.
+      if (joints_.newestStamp() > expected + 2.0 * frame_period_s_)
+        return;
     }
-    if (ahead_ && ahead_->inputs.sameAs(inputs))
-      return;
     try
     {
       // The camera pose at the coming stamp is not known yet: take the latest, which the frame's
-      // own must then equal.
+      // own must then equal. Looked up before the comparison: the images made ahead stand only
+      // while every input, the pose too, is the same.
       inputs.pose = tf2::transformToEigen(tf_->lookupTransform(fixed_frame_, last_frame_->frame_id, ros::Time(0)));
+      if (ahead_ && ahead_->inputs.sameAs(inputs))
+        return;
       std_msgs::Header header = *last_frame_;
       header.stamp = inputs.stamp;
       ahead_ = std::make_unique<RenderedImages>(renderImages(inputs, header));

@@ -59,6 +59,14 @@ struct SafetyConfig
   double v_slow_mm_s = 20.0;        ///< the experiments' reduced speed
   double collaborative_cap_mm_s = 250.0;  ///< ISO 10218-1: any open door, speed limitation on, cameras failed
   bool motion_at_start = false;     ///< true: moving is permitted from the start (no start command needed)
+  /// STARTING ends once the scanners, the cell I/O and the joint states have all been good this
+  /// long without a break (steady s): a cell coming up flickers, and a flicker after the start
+  /// with the cameras not yet working would latch an emergency stop.
+  double start_settle_s = 1.0;
+  /// A camera-side or scanner fault counts until it has been gone this long (steady s): an input
+  /// at the edge of its limits (a camera at 10 Hz, a discontinuity flag expiring) must not make
+  /// the state flap between the fault's reaction and normal operation.
+  double fault_clear_s = 1.0;
   InputWatch distance{ 0.1 };       ///< depth_safety/distance (the fused distance)
   InputWatch scanners{ 0.1 };       ///< scanner_zones/state
   InputWatch cell_io{ 0.2 };        ///< cell/io
@@ -152,7 +160,9 @@ private:
     Stop,
   };
   struct Faults;
-  Faults faults(double now_s) const;
+  Faults rawFaults(double now_s) const;
+  /// rawFaults with each channel's fault held for fault_clear_s after it went.
+  Faults faults(double now_s);
 
   SafetyConfig config_;
   std::optional<DistanceInput> distance_;
@@ -162,7 +172,9 @@ private:
   Phase phase_ = Phase::Unknown;
   bool communication_ = false, motion_ = false, speed_limit_ = true, enter_requested_ = false;
   bool latched_ = false;
-  bool started_ = false;  // the scanners, the cell I/O and the joint states have been good once
+  bool started_ = false;      // the scanners, the cell I/O and the joint states have settled
+  double good_since_ = -1.0;  // steady time since which they have all been good (before the start)
+  double camera_fault_at_ = -1e9, scanner_fault_at_ = -1e9;  // last seen (steady)
   std::string latch_cause_;
   Level level_ = Level::Stop;
   double clear_since_ = -1.0;  // steady time since which the next level up has been clear

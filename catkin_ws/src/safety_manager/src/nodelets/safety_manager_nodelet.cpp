@@ -30,7 +30,6 @@
 #include <std_srvs/Trigger.h>
 
 #include <algorithm>
-#include <chrono>
 #include <fstream>
 #include <mutex>
 
@@ -38,16 +37,6 @@
 
 namespace safety_manager
 {
-
-namespace
-{
-
-double steadyNow()
-{
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-
-}  // namespace
 
 class SafetyManagerNodelet : public nodelet::Nodelet
 {
@@ -71,6 +60,8 @@ private:
     pnh.param("v_slow_mm_s", c.v_slow_mm_s, c.v_slow_mm_s);
     pnh.param("collaborative_cap_mm_s", c.collaborative_cap_mm_s, c.collaborative_cap_mm_s);
     pnh.param("motion_at_start", c.motion_at_start, c.motion_at_start);
+    pnh.param("start_settle_s", c.start_settle_s, c.start_settle_s);
+    pnh.param("fault_clear_s", c.fault_clear_s, c.fault_clear_s);
     pnh.param("inputs/distance/max_age_s", c.distance.max_age_s, c.distance.max_age_s);
     pnh.param("inputs/scanners/max_age_s", c.scanners.max_age_s, c.scanners.max_age_s);
     pnh.param("inputs/cell_io/max_age_s", c.cell_io.max_age_s, c.cell_io.max_age_s);
@@ -103,7 +94,7 @@ private:
     state_pub_ = nh.advertise<cell_msgs::SafetyState>("safety/state", 20);
     events_pub_ = nh.advertise<cell_msgs::SafetyEvent>("safety/events", 100);
     phase_pub_ = nh.advertise<std_msgs::String>("safety/phase", 1, true);
-    logic_->setPhase(parsePhase(phase), steadyNow());
+    logic_->setPhase(parsePhase(phase), ros::SteadyTime::now().toSec());
     publishPhase();
     distance_sub_ = nh.subscribe("depth_safety/distance", 20, &SafetyManagerNodelet::onDistance, this,
                                  ros::TransportHints().tcpNoDelay());
@@ -138,7 +129,7 @@ private:
     if (!m->discontinuity_reason.empty())
       d.reasons.push_back(m->discontinuity_reason);
     std::lock_guard<std::mutex> lock(mutex_);
-    logic_->onDistance(d, steadyNow());
+    logic_->onDistance(d, ros::SteadyTime::now().toSec());
     decide();  // at once: the latency from the distance to the command is the frame's, not the timer's
   }
 
@@ -150,7 +141,7 @@ private:
     s.protective_intruded = m->protective_intruded;
     s.reasons = m->reasons;
     std::lock_guard<std::mutex> lock(mutex_);
-    logic_->onScanners(s, steadyNow());
+    logic_->onScanners(s, ros::SteadyTime::now().toSec());
     decide();
   }
 
@@ -161,7 +152,7 @@ private:
     c.spindle_running = m->spindle_running;
     c.emergency_stop_pressed = m->emergency_stop_pressed;
     std::lock_guard<std::mutex> lock(mutex_);
-    logic_->onCell(c, steadyNow());
+    logic_->onCell(c, ros::SteadyTime::now().toSec());
   }
 
   void onJointState(const sensor_msgs::JointStateConstPtr& m)
@@ -171,7 +162,7 @@ private:
       finite = finite && std::isfinite(p);
     std::lock_guard<std::mutex> lock(mutex_);
     if (finite)
-      logic_->onJointStates(steadyNow());  // a malformed one does not keep the watchdog alive
+      logic_->onJointStates(ros::SteadyTime::now().toSec());  // a malformed one does not keep the watchdog alive
     else
       NODELET_ERROR_THROTTLE(1.0, "safety manager: malformed joint state ignored");
   }
@@ -182,7 +173,7 @@ private:
     if (std::find(command_publishers_.begin(), command_publishers_.end(), publisher) != command_publishers_.end())
       return true;
     NODELET_WARN_THROTTLE(1.0, "safety manager: %s from '%s' rejected: not in ~command_publishers", what, publisher.c_str());
-    record({ steadyNow(), "", "", std::string(what) + " from '" + publisher + "' rejected: not a configured publisher" });
+    record({ ros::SteadyTime::now().toSec(), "", "", std::string(what) + " from '" + publisher + "' rejected: not a configured publisher" });
     return false;
   }
 
@@ -194,11 +185,11 @@ private:
     const cell_msgs::SafetyCommand& m = *event.getMessage();
     if (m.command > cell_msgs::SafetyCommand::REQUEST_ENTER)
     {
-      record({ steadyNow(), "", "", "command " + std::to_string(m.command) + " unknown: ignored" });
+      record({ ros::SteadyTime::now().toSec(), "", "", "command " + std::to_string(m.command) + " unknown: ignored" });
       return;
     }
     std::string why;
-    if (!logic_->onCommand(static_cast<Command>(m.command), steadyNow(), &why))
+    if (!logic_->onCommand(static_cast<Command>(m.command), ros::SteadyTime::now().toSec(), &why))
       NODELET_WARN("safety manager: command '%s' refused: %s", commandName(static_cast<Command>(m.command)), why.c_str());
     decide();
   }
@@ -211,10 +202,10 @@ private:
     const Phase phase = parsePhase(event.getMessage()->data);
     if (phase == Phase::Unknown)
     {
-      record({ steadyNow(), "", "", "phase '" + event.getMessage()->data + "' unknown: ignored" });
+      record({ ros::SteadyTime::now().toSec(), "", "", "phase '" + event.getMessage()->data + "' unknown: ignored" });
       return;
     }
-    logic_->setPhase(phase, steadyNow());
+    logic_->setPhase(phase, ros::SteadyTime::now().toSec());
     publishPhase();
     decide();
   }
@@ -224,7 +215,7 @@ private:
     {
       std::lock_guard<std::mutex> lock(mutex_);
       std::string why;
-      res.success = logic_->requestReset(steadyNow(), &why);
+      res.success = logic_->requestReset(ros::SteadyTime::now().toSec(), &why);
       res.message = res.success ? "reset: permission restored; a start command is needed to move" : "reset refused: " + why;
       decide();
     }
@@ -261,7 +252,7 @@ private:
   // Caller holds mutex_.
   void decide()
   {
-    const Decision d = logic_->evaluate(steadyNow());
+    const Decision d = logic_->evaluate(ros::SteadyTime::now().toSec());
     last_ = d;
     for (const Event& e : logic_->takeEvents())
       record(e);
