@@ -6,7 +6,7 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 
 find_package(catkin REQUIRED)
 if(CATKIN_ENABLE_TESTING)
-  find_package(catkin REQUIRED COMPONENTS cell_model cell_msgs cell_sim diagnostic_msgs geometry_msgs message_filters roscpp rosgraph_msgs roslaunch rostest sensor_msgs std_srvs tf2_ros visualization_msgs)
+  find_package(catkin REQUIRED COMPONENTS cell_model cell_msgs cell_sim diagnostic_msgs geometry_msgs message_filters nodelet roscpp rosgraph_msgs roslaunch rostest sensor_msgs std_srvs tf2_ros visualization_msgs)
   find_package(yaml-cpp REQUIRED)
 endif()
 
@@ -67,6 +67,11 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_safety_fig18 ${catkin_LIBRARIES})
   add_rostest_gtest(test_safety_fig19 test/safety_fig19.test test/nodes/safety_fig19.cpp)
   target_link_libraries(test_safety_fig19 ${catkin_LIBRARIES})
+  add_rostest_gtest(test_safety_manager_contract test/safety_manager_contract.test test/nodes/safety_manager_contract.cpp)
+  target_link_libraries(test_safety_manager_contract ${catkin_LIBRARIES})
+  # Python rostests: record and replay; the rviz review.
+  add_rostest(test/replay_matches_live.test)
+  add_rostest(test/rviz_review.test)
   add_rostest_gtest(test_lockstep_matches_core test/sim_lockstep.test test/nodes/lockstep_matches_core.cpp)
   target_link_libraries(test_lockstep_matches_core ${catkin_LIBRARIES})
 

@@ -21,6 +21,7 @@
   <exec_depend>scanner_zones</exec_depend>
   <exec_depend>safety_manager</exec_depend>
   <exec_depend>rosbag</exec_depend>
+  <exec_depend>rospy</exec_depend>
   <test_depend>cell_model</test_depend>
   <test_depend>rostest</test_depend>
   <test_depend>roslaunch</test_depend>
@@ -36,4 +37,6 @@
   <test_depend>rosgraph_msgs</test_depend>
   <test_depend>cell_sim</test_depend>
   <test_depend>yaml-cpp</test_depend>
+  <test_depend>rostopic</test_depend>
+  <test_depend>nodelet</test_depend>
 </package>

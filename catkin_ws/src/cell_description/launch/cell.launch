@@ -60,9 +60,12 @@
   </include>
 
   <!-- What a replay (launch/replay.launch) needs: the sensors, joint states, cell I/O, static TF
-       (the rest of TF comes again from robot_state_publisher) and the ground truth. -->
+       (the rest of TF comes again from robot_state_publisher) and the ground truth; and what the
+       run made of them (the distances, the scanners' state, the safety manager's outputs), for
+       the plots (scripts/plot_run.py) and to compare a replay with (it plays them under
+       /recorded/). -->
   <node if="$(eval record != '')" pkg="rosbag" type="record" name="record" output="screen"
-        args="-O $(arg record) --lz4 -e '/kinect_[a-z_]+/depth/(image_raw|camera_info)|/scanner_[0-9]+/scan|/joint_states|/cell/io|/robot/status|/tf_static|/ground_truth/(distance|people)|/sim/status'"/>
+        args="-O $(arg record) --lz4 -e '/kinect_[a-z_]+/depth/(image_raw|camera_info)|/scanner_[0-9]+/scan|/joint_states|/cell/io|/robot/status|/tf_static|/ground_truth/(distance|people)|/sim/status|/kinect_inner_[a-z]+/distance|/depth_safety/distance|/scanner_zones/state|/safety/(state|speed_command|events|phase)'"/>
 
   <group if="$(arg clouds)">
     <include file="$(find cell_description)/launch/include/depth_cloud.launch">

@@ -1,6 +1,7 @@
 <launch>
-  <!-- The depth pipeline on a bag recorded with cell.launch record:=<bag>, without the simulator,
-       on the bag's clock: ./cell env roslaunch cell_description replay.launch bag:=/abs/run.bag
+  <!-- The safety pipeline (depth, scanners, safety manager) on a bag recorded with cell.launch
+       record:=<bag>, without the simulator, on the bag's clock:
+         ./cell env roslaunch cell_description replay.launch bag:=/abs/run.bag
        The launch ends when the bag has been played. -->
   <arg name="bag" default="" doc="bag file to play (absolute path; required)"/>
   <arg name="rate" default="1.0" doc="playback rate (1: as recorded)"/>
@@ -10,6 +11,9 @@
   <arg name="distance" default="true" doc="distance per inner camera and their fusion"/>
   <arg name="scanners" default="true" doc="the laser scanners' zones, persons and health"/>
   <arg name="scanner_config" default="$(find cell_description)/config/scanner_zones.yaml" doc="zones and detection parameters"/>
+  <arg name="safety" default="$(eval arg('distance') and arg('scanners'))" doc="the safety manager (needs distance and scanners)"/>
+  <arg name="safety_config" default="$(find cell_description)/config/safety_manager.yaml" doc="rules and watchdogs of the safety manager"/>
+  <arg name="status" default="true" doc="print a one-line status every second"/>
 
   <param name="use_sim_time" value="true"/>
   <include file="$(find cell_description)/launch/description.launch"/>
@@ -25,6 +29,22 @@
     <arg name="manager" value="$(arg manager)"/>
     <arg name="config" value="$(arg scanner_config)"/>
   </include>
+  <include if="$(arg safety)" file="$(find cell_description)/launch/include/safety_manager.launch">
+    <arg name="manager" value="$(arg manager)"/>
+    <arg name="config" value="$(arg safety_config)"/>
+  </include>
+  <node if="$(arg status)" pkg="cell_description" type="cell_status.py" name="cell_status" output="screen"/>
+  <!-- What the recorded run made of its inputs is played under /recorded/, beside what this
+       replay makes of them. -->
   <node pkg="rosbag" type="play" name="play" output="screen" required="true"
-        args="--clock --quiet -d $(arg start_delay_s) -r $(arg rate) $(arg bag)"/>
+        args="--clock --quiet -d $(arg start_delay_s) -r $(arg rate) $(arg bag)">
+    <remap from="/kinect_inner_left/distance" to="/recorded/kinect_inner_left/distance"/>
+    <remap from="/kinect_inner_right/distance" to="/recorded/kinect_inner_right/distance"/>
+    <remap from="/depth_safety/distance" to="/recorded/depth_safety/distance"/>
+    <remap from="/scanner_zones/state" to="/recorded/scanner_zones/state"/>
+    <remap from="/safety/state" to="/recorded/safety/state"/>
+    <remap from="/safety/speed_command" to="/recorded/safety/speed_command"/>
+    <remap from="/safety/events" to="/recorded/safety/events"/>
+    <remap from="/safety/phase" to="/recorded/safety/phase"/>
+  </node>
 </launch>

@@ -96,6 +96,14 @@ void SafetyLogic::onDistance(const DistanceInput& input, double now_s)
 {
   distance_ = input;
   distance_at_ = now_s;
+  // The fused stamp may step back by a few ms (a frame's result after newer joint states'); a
+  // large step back is a restarted clock (a looping bag): follow it.
+  if (input.stamp_s > distance_data_s_ || input.stamp_s < distance_data_s_ - 1.0)
+  {
+    if (input.stamp_s < distance_data_s_ - 1.0)
+      clear_since_ = -1.0;
+    distance_data_s_ = input.stamp_s;
+  }
 }
 
 void SafetyLogic::onScanners(const ScannerInput& input, double now_s)
@@ -350,12 +358,15 @@ Decision SafetyLogic::evaluate(double now_s)
         const double threshold = (level_ == Level::Stop ? config_.d_min_m : config_.d_max_m) + config_.hysteresis_m;
         if (dist > threshold)
         {
+          // The dwell is the data's: the distance has said "clear" for resume_dwell_s of data
+          // time, whatever the pace of delivery (a replay decides as the live run did).
+          const double data_now = distance_data_s_;
           if (clear_since_ < 0.0)
-            clear_since_ = now_s;
-          if (now_s - clear_since_ >= config_.resume_dwell_s)
+            clear_since_ = data_now;
+          if (data_now - clear_since_ >= config_.resume_dwell_s)
           {
             level_ = static_cast<Level>(static_cast<int>(level_) - 1);
-            clear_since_ = level_ == target ? -1.0 : now_s;  // the next level needs its own dwell
+            clear_since_ = level_ == target ? -1.0 : data_now;  // the next level needs its own dwell
           }
         }
         else

@@ -40,6 +40,7 @@ struct Cell
     if (feed_distance)
     {
       DistanceInput d;
+      d.stamp_s = t;  // data time = steady time here
       d.valid = distance_valid;
       d.distance_m = distance;
       d.alpha = std::clamp((distance - config.d_min_m) / (config.d_max_m - config.d_min_m), 0.0, 1.0);
@@ -118,7 +119,7 @@ TEST(SafetyLogic, NothingYetIsAStopNeverClear)
   // Some inputs only, or not good yet: still starting, never moving.
   logic.onScanners({ false, 0, false, { "scanner_1: scan rate not known yet" } }, 1.0);
   logic.onCell({ true, false, false }, 1.0);
-  logic.onDistance({ false, 0.0, 0.0, false, { "cameras settling" } }, 1.0);
+  logic.onDistance({ 1.0, false, 0.0, 0.0, false, { "cameras settling" } }, 1.0);
   logic.onJointStates(1.0);
   d = logic.evaluate(1.01);
   EXPECT_EQ(d.state, "STARTING");
@@ -213,6 +214,36 @@ TEST(SafetyLogic, SpeedAndSeparationSlowStopAndResumeWithHysteresisAndDwell)
   c.distance = 1.0;
   EXPECT_EQ(c.run(0.3).state, "REDUCED_SPEED");
   EXPECT_EQ(c.run(0.3).state, "FULL_SPEED");
+}
+
+TEST(SafetyLogic, TheResumeDwellCountsInDataTime)
+{
+  // A replay delivering data faster than it was made (or a simulator behind real time) must
+  // decide as the live run did: the person has to stay away for resume_dwell_s of data time.
+  Cell c;
+  c.start();
+  c.distance = 0.03;
+  EXPECT_EQ(c.step().state, "PROTECTIVE_STOP");
+  c.distance = 1.0;
+  double data = c.t;
+  Decision d;
+  for (int i = 0; i < 40; ++i)  // 1.2 s of steady time, 0.4 s of data time
+  {
+    c.t += 0.03;
+    data += 0.01;
+    DistanceInput in;
+    in.stamp_s = data;
+    in.valid = true;
+    in.distance_m = 1.0;
+    in.alpha = 1.0;
+    c.logic.onDistance(in, c.t);
+    c.logic.onScanners({ true, 0, false, {} }, c.t);
+    c.logic.onCell({ true, false, false }, c.t);
+    c.logic.onJointStates(c.t);
+    d = c.logic.evaluate(c.t);
+  }
+  EXPECT_EQ(d.state, "PROTECTIVE_STOP") << "0.4 s of data time is not the 0.5 s dwell";
+  c.feed_distance = true;
 }
 
 TEST(SafetyLogic, ContinuousScalingUsesAlpha)

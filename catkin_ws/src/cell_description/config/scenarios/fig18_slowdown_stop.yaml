@@ -22,6 +22,6 @@ people:
     start: {xy: [-0.3, 2.6], heading_deg: -90}
     actions:
       - {at: 0.5, walk: {to: [[-0.3, 1.3]], speed_mps: 0.6}}
-      - {at: 3.0, reach: {target: [-0.28, 0.88, 1.08], hand: right, duration_s: 2.5}}
-      - {at: 5.5, reach: {target: [-0.28, 0.62, 1.08], hand: right, duration_s: 3.5}}
+      - {at: 3.0, reach: {target: [-0.28, 0.88, 1.08], hand: right, duration_s: 2.6}}
+      - {at: 5.6, reach: {target: [-0.28, 0.62, 1.08], hand: right, duration_s: 3.4}}
       - {at: 9.0, walk: {to: [[-0.3, 2.6]], speed_mps: 1.0}}

@@ -94,6 +94,13 @@ TEST(DistanceGraph, BothCamerasAtTheJointRateFusedValidAndNotAboveTheTruth)
       }
     }
     ASSERT_GT(last - first, 5.0) << cam;
+    // Fig. 16: d_i(t) of each camera comes down as the person reaches towards the tool.
+    double closest_cam = INFINITY;
+    for (const auto& m : msgs)
+      if (m->valid && std::isfinite(m->distance_m))
+        closest_cam = std::min(closest_cam, m->distance_m);
+    std::printf("distance_in_the_graph: %s: closest %.3f m\n", cam.c_str(), closest_cam);
+    EXPECT_LT(closest_cam, 0.3) << cam << ": the camera did not see the approach (fig. 16's d_i)";
     const double rate = total / (last - first);
     std::printf("distance_in_the_graph: %s: %.0f distances per second of data time, %.1f %% valid\n", cam.c_str(), rate,
                 100.0 * valid / total);

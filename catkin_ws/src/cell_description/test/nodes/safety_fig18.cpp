@@ -7,6 +7,7 @@
 #include <cell_msgs/RobotStatus.h>
 #include <cell_msgs/SafetyState.h>
 
+#include <iostream>
 #include <mutex>
 #include <string>
 #include <vector>
@@ -91,6 +92,43 @@ TEST(SafetyFig18, SlowStopAndResumeAndTheRobotObeys)
     }
   }
   EXPECT_LE(max_speed, 50.0 + 0.5) << "never above the programmed speed";
+
+  // The paper's table 1, measured from the run: from the safety manager's decision to the new
+  // speed (so the command's delivery counts too): 50 -> 20 mm/s in 0.537 s, 20 -> 0 (Safe Tool
+  // Zone) in 0.339 s.
+  double reduced_at = -1.0, stop_at = -1.0;
+  for (std::size_t i = 1; i + 1 < states.size(); ++i)
+  {
+    if (reduced_at < 0.0 && states[i - 1].second == "FULL_SPEED" && states[i].second == "REDUCED_SPEED" &&
+        states[i + 1].first - states[i].first > 1.0)
+      reduced_at = states[i].first;
+    if (reduced_at > 0.0 && stop_at < 0.0 && states[i].second == "PROTECTIVE_STOP" && states[i].first > reduced_at)
+      stop_at = states[i].first;
+  }
+  ASSERT_GT(reduced_at, 0.0) << "no reduced speed lasting 1 s: " << sequence;
+  ASSERT_GT(stop_at, 0.0) << "no stop after the reduced speed: " << sequence;
+  double speed_at_stop = -1.0;
+  for (const auto& m : robot)
+    if (m->header.stamp.toSec() <= stop_at)
+      speed_at_stop = m->tcp_speed_mm_s;
+  ASSERT_LE(speed_at_stop, 20.5) << "the robot was not at v_slow when the stop came";
+  double at_20 = -1.0, at_0 = -1.0;
+  for (const auto& m : robot)
+  {
+    const double t = m->header.stamp.toSec();
+    if (at_20 < 0.0 && t >= reduced_at && m->tcp_speed_mm_s <= 20.0 + 1e-6)
+      at_20 = t;
+    if (at_0 < 0.0 && t >= stop_at && m->tcp_speed_mm_s == 0.0)
+      at_0 = t;
+  }
+  ASSERT_GT(at_20, 0.0);
+  ASSERT_GT(at_0, 0.0);
+  std::cout << "DELAY 50->20 mm/s: " << at_20 - reduced_at << " s (paper 0.537 s); STZ 20->0 mm/s: " << at_0 - stop_at
+            << " s (paper 0.339 s)" << std::endl;
+  RecordProperty("reduce_50_20_s", std::to_string(at_20 - reduced_at));
+  RecordProperty("stz_20_0_s", std::to_string(at_0 - stop_at));
+  EXPECT_NEAR(at_20 - reduced_at, 0.537, 0.05);
+  EXPECT_NEAR(at_0 - stop_at, 0.339, 0.05);
   EXPECT_GT(reduced_checked, 20u) << "the reduced speed lasted too short to be checked: " << sequence;
   EXPECT_GT(stopped_checked, 100u) << "the stop lasted too short to be checked: " << sequence;
 }

@@ -8,6 +8,7 @@
 #include <cell_msgs/SafetyState.h>
 #include <std_srvs/Trigger.h>
 
+#include <iostream>
 #include <mutex>
 #include <string>
 
@@ -17,12 +18,15 @@ TEST(SafetyFig19, CamerasFailedThePersonEntersEmergencyStopLatched)
   std::mutex mutex;
   std::string sequence;
   double cap_speed = 0.0, sst_at = -1.0, moved_after_sst = 0.0, last_stamp = 0.0;
+  double sst_decided = -1.0, standstill_at = -1.0;  // table 2: the SST decision to speed 0
   bool brakes = false;
   std::string last_state;
   auto on_state = [&](const cell_msgs::SafetyStateConstPtr& m) {
     std::lock_guard<std::mutex> lock(mutex);
     if (m->state != last_state)
       sequence += m->state + " ";
+    if (m->state == "EMERGENCY_STOP" && sst_decided < 0.0)
+      sst_decided = m->header.stamp.toSec();
     last_state = m->state;
   };
   auto on_status = [&](const cell_msgs::RobotStatusConstPtr& m) {
@@ -36,6 +40,8 @@ TEST(SafetyFig19, CamerasFailedThePersonEntersEmergencyStopLatched)
         sst_at = last_stamp;
       brakes = m->brakes_engaged && !m->motors_on;
     }
+    if (sst_decided > 0.0 && standstill_at < 0.0 && last_stamp >= sst_decided && m->tcp_speed_mm_s == 0.0)
+      standstill_at = last_stamp;
     if (sst_at > 0.0 && last_stamp > sst_at + 0.2)  // once the stop has taken hold
       moved_after_sst = std::max(moved_after_sst, m->tcp_speed_mm_s);
   };
@@ -76,6 +82,13 @@ TEST(SafetyFig19, CamerasFailedThePersonEntersEmergencyStopLatched)
   EXPECT_TRUE(reset_tried);
   EXPECT_TRUE(reset_refused) << "a reset with the person inside (and the cameras failed) is refused";
   EXPECT_EQ(last_state, "EMERGENCY_STOP");
+  // The paper's table 2: Safe Stand Still from 100 mm/s, the signal to speed 0 in 0.081 s
+  // (measured from the safety manager's decision, so the command's delivery counts too).
+  ASSERT_GT(standstill_at, 0.0);
+  const double delay = standstill_at - sst_decided;
+  std::cout << "DELAY SST 100->0 mm/s: " << delay << " s (paper 0.081 s)" << std::endl;
+  RecordProperty("sst_100_0_s", std::to_string(delay));
+  EXPECT_NEAR(delay, 0.081, 0.03);
 }
 
 int main(int argc, char** argv)

@@ -442,8 +442,8 @@ private:
           NODELET_WARN("lockstep: waiting %.0f s for '%s' to acknowledge t = %.3f", lockstep_timeout_s_, a.first.c_str(), t);
   }
 
-  // Lockstep: before the first step, wait until every acknowledgement topic has a publisher, and
-  // give its node a moment to subscribe to the sensors, so that it sees the very first frames.
+  // Lockstep: before the first step, wait until every acknowledgement topic has a publisher and
+  // the sensors' subscriptions have settled, so that its node sees the very first frames.
   void waitForAckPublishers()
   {
     if (acks_.empty())
@@ -468,7 +468,30 @@ private:
       }
       ros::WallDuration(0.05).sleep();
     }
-    ros::WallDuration(1.0).sleep();
+    // Their subscriptions to the sensors connect over TCP, which may take more than a moment on
+    // a loaded machine: a first frame sent before would be lost, and the lockstep would wait for
+    // its answer forever. Wait until the sensors' subscriber counts have been steady for 1 s.
+    auto sensor_subscribers = [this] {
+      std::size_t n = joint_pub_.getNumSubscribers();
+      for (const auto& c : camera_pubs_)
+        n += c.second.image.getNumSubscribers() + c.second.info.getNumSubscribers();
+      for (const auto& s : scan_pubs_)
+        n += s.second.getNumSubscribers();
+      return n;
+    };
+    std::size_t last = sensor_subscribers();
+    ros::WallTime steady_since = ros::WallTime::now();
+    const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(lockstep_timeout_s_);
+    while (running_ && ros::ok() && ros::WallTime::now() - steady_since < ros::WallDuration(1.0) && ros::WallTime::now() < give_up)
+    {
+      ros::WallDuration(0.05).sleep();
+      const std::size_t n = sensor_subscribers();
+      if (n != last)
+      {
+        last = n;
+        steady_since = ros::WallTime::now();
+      }
+    }
   }
 
   void publish(const StepOutputs& out)

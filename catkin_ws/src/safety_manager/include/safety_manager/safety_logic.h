@@ -54,7 +54,7 @@ struct SafetyConfig
   double d_min_m = 0.05;            ///< at or below: Safe Tool Zone (protective stop)
   double d_max_m = 0.25;            ///< above: full speed; (d_min, d_max]: reduced
   double hysteresis_m = 0.03;       ///< back up a level only above the threshold plus this ...
-  double resume_dwell_s = 0.5;      ///< ... held this long (data arrival, steady s)
+  double resume_dwell_s = 0.5;      ///< ... held this long (data time: the distance's stamps, s)
   bool continuous_scaling = false;  ///< reduced speed: false = the constant v_slow cap, true = eq. 10's alpha
   double v_slow_mm_s = 20.0;        ///< the experiments' reduced speed
   double collaborative_cap_mm_s = 250.0;  ///< ISO 10218-1: any open door, speed limitation on, cameras failed
@@ -76,6 +76,7 @@ struct SafetyConfig
 
 struct DistanceInput
 {
+  double stamp_s = 0.0;         ///< data time of the distance (the resume dwell counts in it)
   bool valid = false;           ///< a working camera gave a fresh distance
   double distance_m = 0.0;      ///< d_near (+inf: nothing within rho)
   double alpha = 0.0;           ///< eq. 10
@@ -177,7 +178,8 @@ private:
   double camera_fault_at_ = -1e9, scanner_fault_at_ = -1e9;  // last seen (steady)
   std::string latch_cause_;
   Level level_ = Level::Stop;
-  double clear_since_ = -1.0;  // steady time since which the next level up has been clear
+  double clear_since_ = -1.0;  // data time since which the next level up has been clear
+  double distance_data_s_ = 0.0;  // the newest distance stamp
   std::string last_state_;
   std::vector<Event> events_;
 };

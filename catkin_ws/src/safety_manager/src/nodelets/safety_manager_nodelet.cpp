@@ -96,15 +96,6 @@ private:
     phase_pub_ = nh.advertise<std_msgs::String>("safety/phase", 1, true);
     logic_->setPhase(parsePhase(phase), ros::SteadyTime::now().toSec());
     publishPhase();
-    distance_sub_ = nh.subscribe("depth_safety/distance", 20, &SafetyManagerNodelet::onDistance, this,
-                                 ros::TransportHints().tcpNoDelay());
-    scanners_sub_ = nh.subscribe("scanner_zones/state", 20, &SafetyManagerNodelet::onScanners, this,
-                                 ros::TransportHints().tcpNoDelay());
-    io_sub_ = nh.subscribe("cell/io", 10, &SafetyManagerNodelet::onCellIO, this);
-    joints_sub_ = nh.subscribe("joint_states", 50, &SafetyManagerNodelet::onJointState, this);
-    command_sub_ = nh.subscribe("safety/command", 20, &SafetyManagerNodelet::onCommand, this);
-    set_phase_sub_ = nh.subscribe("safety/set_phase", 5, &SafetyManagerNodelet::onSetPhase, this);
-    reset_srv_ = nh.advertiseService("safety/reset", &SafetyManagerNodelet::onReset, this);
     robot_reset_ = nh.serviceClient<std_srvs::Trigger>("robot/reset");
     updater_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh);
     updater_->setHardwareID("safety manager");
@@ -114,6 +105,18 @@ private:
       decide();
     });
     diagnostics_timer_ = nh.createWallTimer(ros::WallDuration(1.0), [this](const ros::WallTimerEvent&) { updater_->force_update(); });
+    // Subscriptions last, under the lock: their callbacks start on the manager's workers at once
+    // and must find everything above in place.
+    std::lock_guard<std::mutex> lock(mutex_);
+    distance_sub_ = nh.subscribe("depth_safety/distance", 20, &SafetyManagerNodelet::onDistance, this,
+                                 ros::TransportHints().tcpNoDelay());
+    scanners_sub_ = nh.subscribe("scanner_zones/state", 20, &SafetyManagerNodelet::onScanners, this,
+                                 ros::TransportHints().tcpNoDelay());
+    io_sub_ = nh.subscribe("cell/io", 10, &SafetyManagerNodelet::onCellIO, this);
+    joints_sub_ = nh.subscribe("joint_states", 50, &SafetyManagerNodelet::onJointState, this);
+    command_sub_ = nh.subscribe("safety/command", 20, &SafetyManagerNodelet::onCommand, this);
+    set_phase_sub_ = nh.subscribe("safety/set_phase", 5, &SafetyManagerNodelet::onSetPhase, this);
+    reset_srv_ = nh.advertiseService("safety/reset", &SafetyManagerNodelet::onReset, this);
     NODELET_INFO("safety manager: d_min %.3f m, d_max %.3f m, %s, %zu command publishers", c.d_min_m, c.d_max_m,
                  c.continuous_scaling ? "eq. 10 scaling" : "constant v_slow", command_publishers_.size());
   }
@@ -121,6 +124,7 @@ private:
   void onDistance(const cell_msgs::FusedDistanceConstPtr& m)
   {
     DistanceInput d;
+    d.stamp_s = m->header.stamp.toSec();
     d.valid = m->valid;
     d.distance_m = m->distance_m;
     d.alpha = m->alpha;

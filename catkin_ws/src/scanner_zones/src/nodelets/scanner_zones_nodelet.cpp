@@ -135,21 +135,25 @@ private:
     state_pub_ = nh.advertise<cell_msgs::ScannerZones>("scanner_zones/state", 20);
     markers_pub_ = nh.advertise<visualization_msgs::MarkerArray>("scanner_zones/markers", 2);
     for (std::size_t i = 0; i < core_->scannerCount(); ++i)
+      health_pubs_.push_back(nh.advertise<cell_msgs::SensorHealth>(core_->config().scanners[i] + "/health", 10));
+    updater_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh);
+    updater_->setHardwareID("laser scanners");
+    updater_->add("scanner zones", this, &ScannerZonesNodelet::diagnose);
+    // Subscriptions last: their callbacks start on the manager's workers at once, while this
+    // runs, and use every publisher above (a scan arriving while health_pubs_ was being filled
+    // crashed the manager).
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (std::size_t i = 0; i < core_->scannerCount(); ++i)
     {
-      const std::string name = core_->config().scanners[i];
-      health_pubs_.push_back(nh.advertise<cell_msgs::SensorHealth>(name + "/health", 10));
       boost::function<void(const sensor_msgs::LaserScanConstPtr&)> cb = [this, i](const sensor_msgs::LaserScanConstPtr& m) {
         onScan(i, m);
       };
-      scan_subs_.push_back(nh.subscribe<sensor_msgs::LaserScan>(name + "/scan", 10, cb, ros::VoidConstPtr(),
+      scan_subs_.push_back(nh.subscribe<sensor_msgs::LaserScan>(core_->config().scanners[i] + "/scan", 10, cb, ros::VoidConstPtr(),
                                                                   ros::TransportHints().tcpNoDelay()));
     }
     joint_sub_ = nh.subscribe("joint_states", 50, &ScannerZonesNodelet::onJointState, this, ros::TransportHints().tcpNoDelay());
     io_sub_ = nh.subscribe("cell/io", 5, &ScannerZonesNodelet::onCellIO, this);
     phase_sub_ = nh.subscribe("safety/phase", 1, &ScannerZonesNodelet::onPhase, this);
-    updater_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh);
-    updater_->setHardwareID("laser scanners");
-    updater_->add("scanner zones", this, &ScannerZonesNodelet::diagnose);
     watchdog_ = nh.createWallTimer(ros::WallDuration(1.0 / watchdog_rate), [this](const ros::WallTimerEvent&) { onWatchdog(); });
     markers_timer_ = nh.createWallTimer(ros::WallDuration(1.0 / markers_rate), [this](const ros::WallTimerEvent&) {
       publishMarkers();
