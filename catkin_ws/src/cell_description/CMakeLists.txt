@@ -73,6 +73,8 @@ if(CATKIN_ENABLE_TESTING)
   # hand: on CI's 2 shared cores the replay's watchdogs sometimes see every input stall at once
   # and stop the cell, which differs from the live run (README, "The paper's experiments").
   add_rostest(test/rviz_review.test)
+  # Gesture tracking and commands in the graph (the acceptance figures: gesture_tracking's tests and gesture_eval).
+  add_rostest(test/gestures_in_the_graph.test)
   add_rostest_gtest(test_lockstep_matches_core test/sim_lockstep.test test/nodes/lockstep_matches_core.cpp)
   target_link_libraries(test_lockstep_matches_core ${catkin_LIBRARIES})
 

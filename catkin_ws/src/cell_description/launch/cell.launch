@@ -1,6 +1,6 @@
 <launch>
   <!-- The simulated cell in one nodelet manager: description, simulator, optional rviz.
-       ./cell run [scenario:=...] [rviz:=true] [realtime:=false] [lockstep:=true] -->
+       ./cell run [scenario:=...] [rviz:=true] [realtime:=false] [lockstep:=true] [gestures:=true] -->
   <arg name="scenario" default="$(find cell_description)/config/scenarios/default.yaml" doc="scenario file (config/scenarios/)"/>
   <arg name="rviz" default="false" doc="open rviz with rviz_config (and make point clouds of the inner cameras)"/>
   <arg name="rviz_config" default="$(find cell_description)/rviz/cell.rviz" doc="rviz config to open"/>
@@ -17,6 +17,8 @@
   <arg name="scanner_config" default="$(find cell_description)/config/scanner_zones.yaml" doc="zones and detection parameters of the scanners"/>
   <arg name="safety" default="$(eval arg('distance') and arg('scanners'))" doc="the safety manager (launch/include/safety_manager.launch): the robot then follows its speed commands; needs distance and scanners (on with both)"/>
   <arg name="safety_config" default="$(find cell_description)/config/safety_manager.yaml" doc="rules and watchdogs of the safety manager"/>
+  <arg name="gestures" default="false" doc="gesture tracking on the outer cameras and the gesture commands to the safety manager (launch/include/gesture_tracking.launch); off by default: the outer cameras' rendering then shares the 2 cores"/>
+  <arg name="gesture_config" default="$(find cell_description)/config/gesture_tracking.yaml" doc="tracking and gesture parameters"/>
   <arg name="sim_nice" default="10" doc="nice value of the simulator's threads (0-19): 10 lets the pipeline it feeds go first (latency measurements), but a starved simulator is a cell whose sensors all stall"/>
   <arg name="fault_file" default="" doc="add the faults of this file (config/faults/) to the scenario's"/>
   <arg name="status" default="true" doc="print a one-line status of the cell every second (scripts/cell_status.py)"/>
@@ -57,6 +59,13 @@
   <include if="$(arg safety)" file="$(find cell_description)/launch/include/safety_manager.launch">
     <arg name="manager" value="$(arg manager)"/>
     <arg name="config" value="$(arg safety_config)"/>
+    <!-- In-process publishers are known by the manager's name: the gesture commander's. -->
+    <arg if="$(arg gestures)" name="command_publishers" value="[/$(arg manager)]"/>
+  </include>
+
+  <include if="$(arg gestures)" file="$(find cell_description)/launch/include/gesture_tracking.launch">
+    <arg name="manager" value="$(arg manager)"/>
+    <arg name="config" value="$(arg gesture_config)"/>
   </include>
 
   <!-- What a replay (launch/replay.launch) needs: the sensors, joint states, cell I/O, static TF
@@ -65,7 +74,7 @@
        the plots (scripts/plot_run.py) and to compare a replay with (it plays them under
        /recorded/). -->
   <node if="$(eval record != '')" pkg="rosbag" type="record" name="record" output="screen"
-        args="-O $(arg record) --lz4 -e '/kinect_[a-z_]+/depth/(image_raw|camera_info)|/scanner_[0-9]+/scan|/joint_states|/cell/io|/robot/status|/tf_static|/ground_truth/(distance|people)|/sim/status|/kinect_inner_[a-z]+/distance|/depth_safety/distance|/scanner_zones/state|/safety/(state|speed_command|events|phase)'"/>
+        args="-O $(arg record) --lz4 -e '/kinect_[a-z_]+/depth/(image_raw|camera_info)|/scanner_[0-9]+/scan|/joint_states|/cell/io|/robot/status|/tf_static|/ground_truth/(distance|people)|/sim/status|/kinect_inner_[a-z]+/distance|/depth_safety/distance|/scanner_zones/state|/safety/(state|speed_command|events|phase|command)|/gestures/.*'"/>
 
   <group if="$(arg clouds)">
     <include file="$(find cell_description)/launch/include/depth_cloud.launch">

@@ -16,3 +16,5 @@ uint8 left_hand
 uint8 right_hand
 float64 left_hand_confidence
 float64 right_hand_confidence
+bool left_hand_raised              # above the shoulder, forearm up (a gesture pose)
+bool right_hand_raised

@@ -26,6 +26,12 @@ PersonTimeline::PersonTimeline(const PersonSpec& spec, const human_model::Person
     next.start_xy = before.body.position_xy;
     next.start_heading = before.body.heading_rad;
     next.start_gait_phase = before.body.gait_phase;
+    if (before.body.sitting &&
+        (action.type == PersonAction::Type::RaiseHands || action.type == PersonAction::Type::Reach))
+    {
+      next.seated = true;
+      next.seat_height_m = before.body.seat_height_m;
+    }
     if (action.type == PersonAction::Type::Leave)
       next.present = false;
     if (action.type == PersonAction::Type::Appear)
@@ -58,6 +64,12 @@ PersonInstant PersonTimeline::evaluate(const Phase& phase, double t_s) const
   out.activity = phase.present ? "standing" : "gone";
   if (!phase.present)
     return out;
+  if (phase.seated)
+  {
+    out.body.sitting = true;
+    out.body.seat_height_m = phase.seat_height_m;
+    out.activity = "sitting";
+  }
   const PersonAction& a = phase.action;
   const double dt = std::max(0.0, t_s - phase.start_s);
   const bool within = dt < a.duration_s;

@@ -1,9 +1,11 @@
-// Scenario files: every shipped one loads; unknown keys and bad values stop loading, naming them.
+// Scenario files: every shipped one loads; unknown keys and bad values stop loading, naming them;
+// scripted people: seated gestures.
 #include <gtest/gtest.h>
 
 #include <filesystem>
 
 #include "cell_model/resource_path.h"
+#include "cell_sim/person_timeline.h"
 #include "cell_sim/scenario.h"
 
 using namespace cell_sim;
@@ -152,4 +154,38 @@ TEST(Scenario, FaultFilesLoadAndBadOnesAreNamed)
   EXPECT_NE(errorOf("faults: [{at: 1, type: scanner_silent}]\n", true).find("missing key 'scanner'"), std::string::npos);
   EXPECT_NE(errorOf("fault: []\n", true).find("fault: unknown key"), std::string::npos);
   EXPECT_NE(errorOf("description: nothing\n", true).find("missing key 'faults'"), std::string::npos);
+}
+
+TEST(PersonTimeline, RaisingHandsWhileSeatedKeepsThePersonSeated)
+{
+  cell_sim::Scenario s = cell_sim::parseScenario(R"(
+name: seated_gestures
+duration_s: 10
+robot:
+  program:
+    - {axes: [0.0, 1.5708, 0.42, -0.30, 0.0, 1.45, 0.0]}
+    - {axes: [0.4, 1.5708, 0.42, -0.30, 0.0, 1.45, 0.0], speed_mm_s: 100}
+people:
+  - name: operator
+    start: {xy: [-5.0, 0.6]}
+    actions:
+      - {at: 1.0, sit: {seat_height_m: 0.5, duration_s: 3}}
+      - {at: 2.0, raise_hands: {left: closed, right: open, duration_s: 1}}
+      - {at: 5.0, walk: {to: [[-5.0, 1.6]], speed_mps: 1.0}}
+)",
+                                                 "test");
+  const human_model::Person body(human_model::Anthropometry::fromStature(1.75));
+  const cell_sim::PersonTimeline timeline(s.people.at(0), body);
+  EXPECT_FALSE(timeline.at(0.5).body.sitting);
+  EXPECT_TRUE(timeline.at(1.5).body.sitting);
+  const cell_sim::PersonInstant raised = timeline.at(2.5);
+  EXPECT_TRUE(raised.body.sitting);
+  EXPECT_DOUBLE_EQ(raised.body.seat_height_m, 0.5);
+  EXPECT_TRUE(raised.body.raise_left && raised.body.raise_right);
+  EXPECT_EQ(raised.body.left_hand, human_model::HandState::Closed);
+  // After the raise the person stays seated (the sit's own duration no longer applies) until
+  // their next action of another kind.
+  EXPECT_TRUE(timeline.at(4.5).body.sitting);
+  EXPECT_FALSE(timeline.at(4.5).body.raise_left);
+  EXPECT_FALSE(timeline.at(5.5).body.sitting);
 }

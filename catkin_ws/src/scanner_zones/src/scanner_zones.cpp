@@ -1,5 +1,7 @@
 #include "scanner_zones/scanner_zones.h"
 
+#include "cell_model/yaml_fields.h"
+
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -18,31 +20,12 @@ namespace scanner_zones
 namespace
 {
 
-void allowOnly(const YAML::Node& node, const std::string& path, std::initializer_list<const char*> keys)
-{
-  if (!node.IsMap())
-    throw std::invalid_argument(path + ": must be a map");
-  for (const auto& kv : node)
-  {
-    const std::string key = kv.first.as<std::string>();
-    if (std::none_of(keys.begin(), keys.end(), [&](const char* k) { return key == k; }))
-      throw std::invalid_argument(path + (path.empty() ? "" : ".") + key + ": unknown key");
-  }
-}
+using cell_model::yamlAllowOnly;
 
 template <typename T>
 void read(const YAML::Node& node, const char* key, const std::string& path, T& value)
 {
-  if (!node[key])
-    return;
-  try
-  {
-    value = node[key].as<T>();
-  }
-  catch (const YAML::Exception&)
-  {
-    throw std::invalid_argument(path + (path.empty() ? "" : ".") + key + ": wrong type");
-  }
+  cell_model::yamlRead(node, key, path, value);
 }
 
 Eigen::Vector2d readXY(const YAML::Node& node, const std::string& path)
@@ -106,13 +89,13 @@ ScannerZonesConfig parseScannerZonesConfig(const std::string& yaml_text)
   {
     throw std::invalid_argument(std::string("not YAML: ") + e.what());
   }
-  allowOnly(root, "",
+  yamlAllowOnly(root, "",
             { "scanners", "reference", "detection", "tracking", "health", "max_scan_skew_s", "max_joint_age_s", "cabin", "banks" });
   ScannerZonesConfig c;
   read(root, "scanners", "", c.scanners);
   if (const YAML::Node r = root["reference"])
   {
-    allowOnly(r, "reference", { "band_m", "tolerance_m", "resolution_m", "min_xy", "max_xy" });
+    yamlAllowOnly(r, "reference", { "band_m", "tolerance_m", "resolution_m", "min_xy", "max_xy" });
     read(r, "band_m", "reference", c.reference.band_m);
     read(r, "tolerance_m", "reference", c.reference.tolerance_m);
     read(r, "resolution_m", "reference", c.reference.resolution_m);
@@ -123,7 +106,7 @@ ScannerZonesConfig parseScannerZonesConfig(const std::string& yaml_text)
   }
   if (const YAML::Node d = root["detection"])
   {
-    allowOnly(d, "detection", { "cluster_gap_m", "min_width_m", "min_points", "leg_pair_distance_m" });
+    yamlAllowOnly(d, "detection", { "cluster_gap_m", "min_width_m", "min_points", "leg_pair_distance_m" });
     read(d, "cluster_gap_m", "detection", c.detection.cluster_gap_m);
     read(d, "min_width_m", "detection", c.detection.min_width_m);
     read(d, "min_points", "detection", c.detection.min_points);
@@ -131,7 +114,7 @@ ScannerZonesConfig parseScannerZonesConfig(const std::string& yaml_text)
   }
   if (const YAML::Node t = root["tracking"])
   {
-    allowOnly(t, "tracking", { "gate_m", "hold_s", "exit_margin_m" });
+    yamlAllowOnly(t, "tracking", { "gate_m", "hold_s", "exit_margin_m" });
     read(t, "gate_m", "tracking", c.tracking.gate_m);
     read(t, "hold_s", "tracking", c.tracking.hold_s);
     read(t, "exit_margin_m", "tracking", c.tracking.exit_margin_m);
@@ -142,7 +125,7 @@ ScannerZonesConfig parseScannerZonesConfig(const std::string& yaml_text)
   c.health.max_invalid_fraction = 0.5;
   if (const YAML::Node h = root["health"])
   {
-    allowOnly(h, "health", { "min_rate_hz", "max_invalid_fraction", "max_age_s", "max_repeats", "rate_window_s" });
+    yamlAllowOnly(h, "health", { "min_rate_hz", "max_invalid_fraction", "max_age_s", "max_repeats", "rate_window_s" });
     read(h, "min_rate_hz", "health", c.health.min_rate_hz);
     read(h, "max_invalid_fraction", "health", c.health.max_invalid_fraction);
     read(h, "max_age_s", "health", c.health.max_age_s);
@@ -164,7 +147,7 @@ ScannerZonesConfig parseScannerZonesConfig(const std::string& yaml_text)
   {
     const std::string path = "banks[" + std::to_string(i) + "]";
     const YAML::Node b = banks[i];
-    allowOnly(b, path, { "name", "phases", "doors", "protective", "warnings" });
+    yamlAllowOnly(b, path, { "name", "phases", "doors", "protective", "warnings" });
     ZoneBank bank;
     read(b, "name", path, bank.name);
     if (bank.name.empty() || !names.insert(bank.name).second)
@@ -193,7 +176,7 @@ ScannerZonesConfig parseScannerZonesConfig(const std::string& yaml_text)
       for (std::size_t k = 0; k < w.size(); ++k)
       {
         const std::string wpath = path + ".warnings[" + std::to_string(k) + "]";
-        allowOnly(w[k], wpath, { "name", "polygon" });
+        yamlAllowOnly(w[k], wpath, { "name", "polygon" });
         WarningZone zone;
         read(w[k], "name", wpath, zone.name);
         if (zone.name.empty())

@@ -34,6 +34,10 @@ private:
     Eigen::Vector2d start_xy = Eigen::Vector2d::Zero();
     double start_heading = 0.0;
     double start_gait_phase = 0.0;
+    /// Raising hands or reaching while seated keeps the person seated (at this height), until
+    /// their next action of another kind.
+    bool seated = false;
+    double seat_height_m = 0.45;
   };
   PersonInstant evaluate(const Phase& phase, double t_s) const;
 

@@ -667,6 +667,8 @@ private:
       s.right_hand = p.instant.body.right_hand == human_model::HandState::Open ? cell_msgs::PersonState::HAND_OPEN
                                                                                 : cell_msgs::PersonState::HAND_CLOSED;
       s.left_hand_confidence = s.right_hand_confidence = 1.0;
+      s.left_hand_raised = p.instant.body.raise_left;
+      s.right_hand_raised = p.instant.body.raise_right;
       msg->people.push_back(s);
     }
     people_truth_pub_.publish(msg);

@@ -1,0 +1,198 @@
+#include "gesture_tracking/person_segmentation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <stdexcept>
+#include <string>
+
+#include "depth_safety/depth_traits.h"
+
+namespace gesture_tracking
+{
+
+void SegmentationConfig::validate() const
+{
+  auto positive = [](double v, const char* key)
+  {
+    if (!(v > 0.0) || !std::isfinite(v))
+      throw std::invalid_argument(std::string("segmentation.") + key + ": must be > 0");
+  };
+  positive(min_range_m, "min_range_m");
+  positive(grid_cell_m, "grid_cell_m");
+  positive(min_person_height_m, "min_person_height_m");
+  positive(background_static_s, "background_static_s");
+  positive(background_tolerance_m, "background_tolerance_m");
+  positive(background_margin_m, "background_margin_m");
+  if (!(max_range_m > min_range_m))
+    throw std::invalid_argument("segmentation.max_range_m: must be > min_range_m");
+  if (!(floor_margin_m >= 0.0) || !(max_height_m > floor_margin_m))
+    throw std::invalid_argument("segmentation.max_height_m: must be > floor_margin_m >= 0");
+  if (!(region_max.x() > region_min.x()) || !(region_max.y() > region_min.y()))
+    throw std::invalid_argument("segmentation.region_max: must be above region_min in x and y");
+  if ((region_max - region_min).maxCoeff() / grid_cell_m > 2000.0)
+    throw std::invalid_argument("segmentation.grid_cell_m: too small for the region");
+  if (min_points < 1)
+    throw std::invalid_argument("segmentation.min_points: must be >= 1");
+  if (pixel_step < 1 || pixel_step > 8)
+    throw std::invalid_argument("segmentation.pixel_step: must be 1..8");
+}
+
+PersonSegmenter::PersonSegmenter(const SegmentationConfig& config, const DepthCamera& camera)
+  : config_(config), camera_(camera)
+{
+  config_.validate();
+  if (camera.width <= 0 || camera.height <= 0 || !(camera.fx > 0) || !(camera.fy > 0))
+    throw std::invalid_argument("camera: width, height, fx and fy must be > 0");
+  const std::size_t pixels = static_cast<std::size_t>(camera.width) * camera.height;
+  background_depth_.assign(pixels, 0.0f);
+  background_since_.assign(pixels, 0.0);
+}
+
+template <typename T>
+void PersonSegmenter::collect(const cv::Mat& depth, double stamp_s)
+{
+  using Traits = depth_safety::DepthTraits<T>;
+  const Eigen::Matrix3f rotation = camera_.cell_T_optical.rotation().cast<float>();
+  const Eigen::Vector3f origin = camera_.cell_T_optical.translation().cast<float>();
+  const float fx = static_cast<float>(camera_.fx), fy = static_cast<float>(camera_.fy);
+  const float cx = static_cast<float>(camera_.cx), cy = static_cast<float>(camera_.cy);
+  const float min_range = static_cast<float>(config_.min_range_m), max_range = static_cast<float>(config_.max_range_m);
+  const float floor_z = static_cast<float>(config_.floor_margin_m), max_z = static_cast<float>(config_.max_height_m);
+  const float tolerance = static_cast<float>(config_.background_tolerance_m);
+  const float margin = static_cast<float>(config_.background_margin_m);
+  const Eigen::Vector2f lo = config_.region_min.cast<float>(), hi = config_.region_max.cast<float>();
+  const float cell = static_cast<float>(config_.grid_cell_m);
+  const int grid_w = static_cast<int>(std::ceil((hi.x() - lo.x()) / cell));
+  const int step = config_.pixel_step;
+  background_pixels_ = 0;
+
+  for (int v = 0; v < camera_.height; v += step)
+  {
+    const T* row = depth.ptr<T>(v);
+    // Ray of pixel (u, v) in the cell frame, times the depth: origin + d * (a + u * b).
+    const Eigen::Vector3f row_base = rotation * Eigen::Vector3f(-cx / fx, (static_cast<float>(v) - cy) / fy, 1.0f);
+    const Eigen::Vector3f per_column = rotation.col(0) / fx;
+    for (int u = 0; u < camera_.width; u += step)
+    {
+      const T raw = row[u];
+      if (!Traits::valid(raw))
+        continue;
+      const float d = Traits::toMetres(raw);
+      const std::size_t index = static_cast<std::size_t>(v) * camera_.width + u;
+      // Background: the depth this pixel has held (data time).
+      float& held = background_depth_[index];
+      if (std::abs(d - held) > tolerance)
+      {
+        if (!(d < held - margin) || stamp_s - background_since_[index] < config_.background_static_s)
+        {
+          // Something nearer than a settled background does not reset it: a person passing in
+          // front of a parked trolley leaves the trolley in the background.
+          held = d;
+          background_since_[index] = stamp_s;
+        }
+      }
+      const bool settled = stamp_s - background_since_[index] >= config_.background_static_s;
+      if (settled && d >= held - margin)
+      {
+        ++background_pixels_;
+        continue;
+      }
+      if (d < min_range || d > max_range)
+        continue;
+      const Eigen::Vector3f p = origin + d * (row_base + static_cast<float>(u) * per_column);
+      if (p.z() < floor_z || p.z() > max_z || p.x() < lo.x() || p.x() >= hi.x() || p.y() < lo.y() || p.y() >= hi.y())
+        continue;
+      const int gx = static_cast<int>((p.x() - lo.x()) / cell), gy = static_cast<int>((p.y() - lo.y()) / cell);
+      points_.push_back(p);
+      areas_.push_back((d / fx) * (d / fy) * static_cast<float>(step * step));
+      cells_.push_back(gy * grid_w + gx);
+    }
+  }
+}
+
+std::vector<PersonCloud> PersonSegmenter::segment(const cv::Mat& depth, double stamp_s)
+{
+  if (depth.cols != camera_.width || depth.rows != camera_.height)
+    throw std::invalid_argument("depth image: " + std::to_string(depth.cols) + "x" + std::to_string(depth.rows) +
+                                ", the camera is " + std::to_string(camera_.width) + "x" +
+                                std::to_string(camera_.height));
+  points_.clear();
+  areas_.clear();
+  cells_.clear();
+  if (depth.type() == CV_16UC1)
+    collect<std::uint16_t>(depth, stamp_s);
+  else if (depth.type() == CV_32FC1)
+    collect<float>(depth, stamp_s);
+  else
+    throw std::invalid_argument("depth image: must be 16UC1 (mm) or 32FC1 (m)");
+
+  // Group by floor cell: occupied cells, 8-connected, flood-filled.
+  const double cell = config_.grid_cell_m;
+  const int grid_w = static_cast<int>(std::ceil((config_.region_max.x() - config_.region_min.x()) / cell));
+  const int grid_h = static_cast<int>(std::ceil((config_.region_max.y() - config_.region_min.y()) / cell));
+  cell_count_.assign(static_cast<std::size_t>(grid_w) * grid_h, 0);
+  cell_label_.assign(cell_count_.size(), -1);
+  for (int c : cells_)
+    ++cell_count_[c];
+  int labels = 0;
+  std::vector<int> stack;
+  for (std::size_t start = 0; start < cell_count_.size(); ++start)
+  {
+    if (cell_count_[start] == 0 || cell_label_[start] >= 0)
+      continue;
+    stack.assign(1, static_cast<int>(start));
+    cell_label_[start] = labels;
+    while (!stack.empty())
+    {
+      const int c = stack.back();
+      stack.pop_back();
+      const int cx = c % grid_w, cy = c / grid_w;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx)
+        {
+          const int nx = cx + dx, ny = cy + dy;
+          if (nx < 0 || ny < 0 || nx >= grid_w || ny >= grid_h)
+            continue;
+          const int n = ny * grid_w + nx;
+          if (cell_count_[n] > 0 && cell_label_[n] < 0)
+          {
+            cell_label_[n] = labels;
+            stack.push_back(n);
+          }
+        }
+    }
+    ++labels;
+  }
+
+  std::vector<PersonCloud> groups(static_cast<std::size_t>(labels));
+  for (std::size_t i = 0; i < points_.size(); ++i)
+  {
+    PersonCloud& g = groups[static_cast<std::size_t>(cell_label_[cells_[i]])];
+    g.points.push_back(points_[i]);
+    g.pixel_area_m2.push_back(areas_[i]);
+  }
+  std::vector<PersonCloud> people;
+  for (PersonCloud& g : groups)
+  {
+    if (static_cast<int>(g.points.size()) < config_.min_points)
+      continue;
+    Eigen::Vector2d sum(0, 0);
+    double top = -1e9;
+    for (const Eigen::Vector3f& p : g.points)
+    {
+      sum += p.head<2>().cast<double>();
+      top = std::max(top, static_cast<double>(p.z()));
+    }
+    if (top < config_.min_person_height_m)
+      continue;
+    g.floor_xy = sum / static_cast<double>(g.points.size());
+    g.top_m = top;
+    people.push_back(std::move(g));
+  }
+  std::sort(people.begin(), people.end(),
+            [](const PersonCloud& a, const PersonCloud& b) { return a.points.size() > b.points.size(); });
+  return people;
+}
+
+}  // namespace gesture_tracking

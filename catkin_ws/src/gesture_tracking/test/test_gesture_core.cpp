@@ -1,0 +1,277 @@
+// Unit tests of the gesture tracking core: configuration, segmentation and background model on
+// synthetic depth images, and the gesture state machine on scripted observations.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <opencv2/core.hpp>
+
+#include "gesture_tracking/config.h"
+
+using namespace gesture_tracking;
+
+namespace
+{
+
+// A camera 2.4 m above the floor at x = 0 looking horizontally along cell -x (optical z = -x,
+// optical x = +y, optical y = -z), 512 x 424 like the Kinect V2.
+DepthCamera camera()
+{
+  DepthCamera c;
+  c.width = 512;
+  c.height = 424;
+  c.fx = c.fy = 365.456;
+  c.cx = 254.878;
+  c.cy = 205.395;
+  Eigen::Matrix3d r;
+  r.col(0) = Eigen::Vector3d(0, 1, 0);
+  r.col(1) = Eigen::Vector3d(0, 0, -1);
+  r.col(2) = Eigen::Vector3d(-1, 0, 0);
+  c.cell_T_optical = Eigen::Translation3d(0, 0, 1.2) * Eigen::Quaterniond(r);
+  return c;
+}
+
+struct Slab
+{
+  double x, y, width, height;  ///< a person-sized plate facing the camera at cell x (< 0)
+};
+
+/// Depth (mm) of a scene of slabs and a floor, by ray casting.
+cv::Mat render(const DepthCamera& c, const std::vector<Slab>& slabs, bool floor = true)
+{
+  cv::Mat depth(c.height, c.width, CV_16UC1, cv::Scalar(0));
+  const Eigen::Vector3d o = c.cell_T_optical.translation();
+  for (int v = 0; v < c.height; ++v)
+    for (int u = 0; u < c.width; ++u)
+    {
+      const Eigen::Vector3d ray_opt((u - c.cx) / c.fx, (v - c.cy) / c.fy, 1.0);
+      const Eigen::Vector3d ray = c.cell_T_optical.rotation() * ray_opt;  // per metre of depth
+      double best = 1e9;
+      for (const Slab& s : slabs)
+      {
+        const double d = (s.x - o.x()) / ray.x();
+        if (d <= 0)
+          continue;
+        const Eigen::Vector3d p = o + d * ray;
+        if (std::abs(p.y() - s.y) < 0.5 * s.width && p.z() >= 0.0 && p.z() <= s.height)
+          best = std::min(best, d);
+      }
+      if (floor && ray.z() < 0)
+        best = std::min(best, -o.z() / ray.z());
+      if (best < 4.5)
+        depth.at<std::uint16_t>(v, u) = static_cast<std::uint16_t>(std::lround(best * 1000.0));
+    }
+  return depth;
+}
+
+SegmentationConfig segmentation()
+{
+  SegmentationConfig s;
+  s.region_min = Eigen::Vector2d(-6.0, -3.0);
+  s.region_max = Eigen::Vector2d(-0.1, 3.0);
+  s.background_static_s = 10.0;
+  return s;
+}
+
+}  // namespace
+
+TEST(GestureConfig, TheShippedFileParsesAndBadKeysAreNamed)
+{
+  const char* text = "segmentation: {min_points: 100}\ngestures: {hold_s: {speed_limit_on: 4.0}}\n"
+                     "cameras: {cam: {segmentation: {region_min: [-7, -3], region_max: [-2.6, 3]}}}\n";
+  const GestureTrackingConfig c = parseGestureTrackingConfig(text);
+  EXPECT_EQ(c.forCamera("cam").segmentation.min_points, 100);
+  EXPECT_DOUBLE_EQ(c.forCamera("cam").segmentation.region_max.x(), -2.6);
+  EXPECT_DOUBLE_EQ(c.gestures.hold_s[static_cast<std::size_t>(Command::SpeedLimitOn)], 4.0);
+  EXPECT_THROW(c.forCamera("other"), std::invalid_argument);
+  auto message = [](const char* yaml)
+  {
+    try
+    {
+      parseGestureTrackingConfig(yaml);
+    }
+    catch (const std::invalid_argument& e)
+    {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_NE(message("skeleton: {open_relief: 0.1}").find("skeleton.open_relief"), std::string::npos);
+  EXPECT_NE(message("skeleton: {open_relief_m: 0.01}").find("skeleton.open_relief_m"), std::string::npos);
+  EXPECT_NE(message("tracking: {gate_m: -1}").find("tracking.gate_m"), std::string::npos);
+  EXPECT_NE(message("gestures: {hold_s: {start_motion: 0}}").find("gestures.hold_s.start_motion"), std::string::npos);
+  EXPECT_NE(message("cameras: {c: {segmentation: {region_min: [0, 0], region_max: [-1, 1]}}}").find("cameras.c"),
+            std::string::npos);
+  EXPECT_NE(message("segmentation: {min_points: x}").find("segmentation.min_points"), std::string::npos);
+}
+
+TEST(PersonSegmenter, FindsPeopleAndNotTheFloor)
+{
+  PersonSegmenter segmenter(segmentation(), camera());
+  EXPECT_TRUE(segmenter.segment(render(camera(), {}), 0.0).empty());
+  const std::vector<PersonCloud> one = segmenter.segment(render(camera(), { { -2.5, 0.2, 0.45, 1.75 } }), 0.1);
+  ASSERT_EQ(one.size(), 1u);
+  EXPECT_NEAR(one[0].top_m, 1.75, 0.02);
+  EXPECT_NEAR(one[0].floor_xy.x(), -2.5, 0.02);
+  EXPECT_NEAR(one[0].floor_xy.y(), 0.2, 0.03);
+  const std::vector<PersonCloud> two =
+      segmenter.segment(render(camera(), { { -2.5, -0.6, 0.45, 1.75 }, { -3.0, 0.6, 0.45, 1.6 } }), 0.2);
+  EXPECT_EQ(two.size(), 2u);
+  // Too low for a person (a box on the floor), or beyond the region.
+  EXPECT_TRUE(segmenter.segment(render(camera(), { { -2.5, 0.0, 0.45, 0.6 } }), 0.3).empty());
+  EXPECT_THROW(segmenter.segment(cv::Mat(10, 10, CV_16UC1, cv::Scalar(0)), 0.4), std::invalid_argument);
+  EXPECT_THROW(segmenter.segment(cv::Mat(424, 512, CV_8UC1, cv::Scalar(0)), 0.4), std::invalid_argument);
+}
+
+TEST(PersonSegmenter, TheBackgroundModelLearnsWhatStaysAndStillSeesWhatComesInFront)
+{
+  PersonSegmenter segmenter(segmentation(), camera());
+  const cv::Mat trolley = render(camera(), { { -3.5, 0.0, 0.8, 1.2 } });
+  double t = 0.0;
+  for (; t < 9.0; t += 1.0)
+    EXPECT_EQ(segmenter.segment(trolley, t).size(), 1u) << t;  // not yet the empty scene's
+  for (; t < 14.0; t += 1.0)
+    segmenter.segment(trolley, t);
+  EXPECT_TRUE(segmenter.segment(trolley, t).empty());
+  EXPECT_GT(segmenter.backgroundPixels(), 1000u);
+  // A person in front of the parked trolley is found, and the trolley stays background.
+  const std::vector<PersonCloud> people =
+      segmenter.segment(render(camera(), { { -3.5, 0.0, 0.8, 1.2 }, { -2.5, 0.0, 0.4, 1.7 } }), t + 1.0);
+  ASSERT_EQ(people.size(), 1u);
+  EXPECT_NEAR(people[0].floor_xy.x(), -2.5, 0.05);
+  EXPECT_TRUE(segmenter.segment(trolley, t + 2.0).empty());
+}
+
+namespace
+{
+
+PersonObservation pose(int id, bool left_raised, HandState left, bool right_raised, HandState right)
+{
+  PersonObservation p;
+  p.id = id;
+  p.left = { left_raised, left, 1.0 };
+  p.right = { right_raised, right, 1.0 };
+  return p;
+}
+
+const HandState O = HandState::Open, C = HandState::Closed, U = HandState::Unknown;
+
+/// Feeds `person`'s pose at 30 Hz from t to t + duration, returns the commands.
+std::vector<CommandEvent> hold(GestureMachine& m, double& t, double duration, const std::vector<PersonObservation>& people,
+                               const std::string& camera = "cam")
+{
+  std::vector<CommandEvent> out;
+  for (const double end = t + duration; t < end - 1e-9; t += 1.0 / 30.0)
+    for (const CommandEvent& e : m.update(camera, t, people))
+      out.push_back(e);
+  return out;
+}
+
+}  // namespace
+
+TEST(GestureMachine, PosesMapToTheirCommands)
+{
+  Command c;
+  ASSERT_TRUE(poseCommand(pose(1, true, O, true, O), 0.5, c));
+  EXPECT_EQ(c, Command::StartMotion);
+  ASSERT_TRUE(poseCommand(pose(1, true, C, true, C), 0.5, c));
+  EXPECT_EQ(c, Command::StopMotion);
+  ASSERT_TRUE(poseCommand(pose(1, true, C, true, O), 0.5, c));
+  EXPECT_EQ(c, Command::SpeedLimitOn);
+  ASSERT_TRUE(poseCommand(pose(1, true, O, true, C), 0.5, c));
+  EXPECT_EQ(c, Command::SpeedLimitOff);
+  ASSERT_TRUE(poseCommand(pose(1, false, O, true, O), 0.5, c));
+  EXPECT_EQ(c, Command::ActivateCommunication);
+  ASSERT_TRUE(poseCommand(pose(1, false, O, true, C), 0.5, c));
+  EXPECT_EQ(c, Command::DeactivateCommunication);
+  ASSERT_TRUE(poseCommand(pose(1, true, O, false, O), 0.5, c));
+  EXPECT_EQ(c, Command::RequestEnter);
+  EXPECT_FALSE(poseCommand(pose(1, true, C, false, O), 0.5, c));
+  EXPECT_FALSE(poseCommand(pose(1, false, O, false, O), 0.5, c));
+  EXPECT_FALSE(poseCommand(pose(1, true, U, true, O), 0.5, c));
+  PersonObservation unsure = pose(1, true, O, true, O);
+  unsure.left.confidence = 0.3;
+  EXPECT_FALSE(poseCommand(unsure, 0.5, c));
+}
+
+TEST(GestureMachine, NothingCountsBeforeActivationAndOnlyTheEngagedPersonCommands)
+{
+  GestureConfig config;
+  GestureMachine m(config);
+  double t = 0.0;
+  // Start and stop poses without activation: nothing.
+  EXPECT_TRUE(hold(m, t, 3.0, { pose(1, true, O, true, O) }).empty());
+  EXPECT_TRUE(hold(m, t, 1.0, { pose(1, false, O, false, O) }).empty());
+  // Activation: after its hold, not before; the stamp is the frame that completed it.
+  const double start = t;
+  auto e = hold(m, t, 2.0, { pose(1, false, O, true, O), pose(2, false, O, false, O) });
+  ASSERT_EQ(e.size(), 1u);
+  EXPECT_EQ(e[0].command, Command::ActivateCommunication);
+  EXPECT_GE(e[0].stamp_s, start + config.hold_s[0] - 1e-9);
+  EXPECT_LT(e[0].stamp_s, start + config.hold_s[0] + 0.05);
+  EXPECT_EQ(m.engagedPerson(), "cam/1");
+  // Person 2's start pose does not count; person 1's does, once per hold.
+  EXPECT_TRUE(hold(m, t, 2.0, { pose(1, false, O, false, O), pose(2, true, O, true, O) }).empty());
+  e = hold(m, t, 3.0, { pose(1, true, O, true, O), pose(2, false, O, false, O) });
+  ASSERT_EQ(e.size(), 1u);
+  EXPECT_EQ(e[0].command, Command::StartMotion);
+  // The speed limit needs its 5 s: 4.5 s is not enough.
+  EXPECT_TRUE(hold(m, t, 4.5, { pose(1, true, C, true, O) }).empty());
+  EXPECT_TRUE(hold(m, t, 0.5, { pose(1, false, O, false, O) }).empty());
+  e = hold(m, t, 5.5, { pose(1, true, C, true, O) });
+  ASSERT_EQ(e.size(), 1u);
+  EXPECT_EQ(e[0].command, Command::SpeedLimitOn);
+  // Deactivation; then person 1's start counts no more.
+  hold(m, t, 0.5, { pose(1, false, O, false, O) });
+  e = hold(m, t, 2.0, { pose(1, false, O, true, C) });
+  ASSERT_EQ(e.size(), 1u);
+  EXPECT_EQ(e[0].command, Command::DeactivateCommunication);
+  EXPECT_FALSE(m.communicationActive());
+  EXPECT_TRUE(hold(m, t, 2.0, { pose(1, true, O, true, O) }).empty());
+}
+
+TEST(GestureMachine, ShortGapsAreToleratedAndAnotherPoseRestartsTheHold)
+{
+  GestureConfig config;
+  GestureMachine m(config);
+  double t = 0.0;
+  ASSERT_EQ(hold(m, t, 2.0, { pose(1, false, O, true, O) }).size(), 1u);
+  // Start motion held 1.2 s with 0.2 s of unsure hands in the middle: it counts.
+  auto e = hold(m, t, 0.5, { pose(1, true, O, true, O) });
+  e = hold(m, t, 0.2, { pose(1, true, U, true, O) });
+  EXPECT_TRUE(e.empty());
+  e = hold(m, t, 0.6, { pose(1, true, O, true, O) });
+  ASSERT_EQ(e.size(), 1u);
+  EXPECT_EQ(e[0].command, Command::StartMotion);
+  // Stop motion switching to start motion before its hold: neither counts yet.
+  hold(m, t, 0.5, { pose(1, false, O, false, O) });
+  EXPECT_TRUE(hold(m, t, 0.4, { pose(1, true, C, true, C) }).empty());
+  EXPECT_TRUE(hold(m, t, 0.6, { pose(1, true, O, true, O) }).empty());
+}
+
+TEST(GestureMachine, CommunicationEndsWhenTheEngagedPersonOrTheCameraIsLostOrIdle)
+{
+  GestureConfig config;
+  config.idle_timeout_s = 10.0;
+  GestureMachine m(config);
+  double t = 0.0;
+  ASSERT_EQ(hold(m, t, 2.0, { pose(1, false, O, true, O) }).size(), 1u);
+  auto e = hold(m, t, config.lost_s + 0.2, {});
+  ASSERT_EQ(e.size(), 1u);
+  EXPECT_EQ(e[0].command, Command::DeactivateCommunication);
+  EXPECT_EQ(e[0].reason, "engaged person lost");
+
+  ASSERT_EQ(hold(m, t, 2.0, { pose(3, false, O, true, O) }).size(), 1u);
+  e = m.cameraLost("cam", t);
+  ASSERT_EQ(e.size(), 1u);
+  EXPECT_EQ(e[0].reason, "camera lost");
+  EXPECT_TRUE(m.cameraLost("cam", t).empty());
+
+  ASSERT_EQ(hold(m, t, 2.0, { pose(4, false, O, true, O) }).size(), 1u);
+  e = hold(m, t, 11.0, { pose(4, false, O, false, O) });
+  ASSERT_EQ(e.size(), 1u);
+  EXPECT_EQ(e[0].reason, "idle");
+  // Another camera's frames do not make camera "cam"'s people lost.
+  ASSERT_EQ(hold(m, t, 2.0, { pose(5, false, O, true, O) }).size(), 1u);
+  EXPECT_TRUE(hold(m, t, 3.0, {}, "other").empty());
+  EXPECT_TRUE(m.communicationActive());
+}
