@@ -69,10 +69,9 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_safety_fig19 ${catkin_LIBRARIES})
   add_rostest_gtest(test_safety_manager_contract test/safety_manager_contract.test test/nodes/safety_manager_contract.cpp)
   target_link_libraries(test_safety_manager_contract ${catkin_LIBRARIES})
-  # Python rostests: the rviz review. test/replay_matches_live.test (record and replay) is run by
-  # hand: on CI's 2 shared cores the replay's watchdogs sometimes see every input stall at once
-  # and stop the cell, which differs from the live run (README, "The paper's experiments").
+  # Python rostests: the rviz review; record and replay (fig. 18 live, then replay.launch on it).
   add_rostest(test/rviz_review.test)
+  add_rostest(test/replay_matches_live.test)
   # Gesture tracking and commands in the graph (the acceptance figures: gesture_tracking's tests and gesture_eval).
   add_rostest(test/gestures_in_the_graph.test)
   add_rostest_gtest(test_lockstep_matches_core test/sim_lockstep.test test/nodes/lockstep_matches_core.cpp)

@@ -7,11 +7,11 @@ resume_dwell_s: 0.5           # ... for this long (steady s)
 continuous_scaling: false     # false: the constant v_slow of the experiments; true: eq. 10's alpha
 v_slow_mm_s: 20.0
 collaborative_cap_mm_s: 250.0 # ISO 10218-1: open doors, speed limitation on, cameras failed with the cell empty
-motion_at_start: true         # no start gesture needed (the gesture tracking is not there yet)
+motion_at_start: true         # permission to move at start, without a start gesture (gestures:=true: stop and start by gesture)
 fault_clear_s: 1.0            # a camera-side or scanner fault counts until gone this long (steady s): no flapping
 start_settle_s: 1.0           # STARTING until the scanners, cell I/O and joint states are good this long (steady s)
 initial_phase: MF             # SO, QA, AF, FP, MF (changed on safety/set_phase)
-command_publishers: []        # node names whose safety/command and safety/set_phase count
+command_publishers: []        # node names whose safety/command and safety/set_phase count (cell.launch gestures:=true adds /cell_manager: the gesture commander)
 event_log_file: ""            # also append the events here
 rate_hz: 100.0                # speed commands at least this often (steady timer)
 inputs:                       # each must keep coming at least this often (steady s); set for the

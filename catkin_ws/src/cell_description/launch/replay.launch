@@ -14,6 +14,8 @@
   <arg name="safety" default="$(eval arg('distance') and arg('scanners'))" doc="the safety manager (needs distance and scanners)"/>
   <arg name="safety_config" default="$(find cell_description)/config/safety_manager.yaml" doc="rules and watchdogs of the safety manager"/>
   <arg name="status" default="true" doc="print a one-line status every second"/>
+  <arg name="watchdog_s" default="0.5" doc="the steady-time watchdogs of the depth pipeline, the scanners and the safety manager, widened to this (s; 0: the configs' own)"/>
+  <arg name="order_tolerance_s" default="0.25" doc="how far a frame may lag the joint states, and one scanner the other, in data time (s; 0: the configs' own)"/>
 
   <param name="use_sim_time" value="true"/>
   <include file="$(find cell_description)/launch/description.launch"/>
@@ -33,6 +35,31 @@
     <arg name="manager" value="$(arg manager)"/>
     <arg name="config" value="$(arg safety_config)"/>
   </include>
+  <!-- In a replay the steady-time watchdogs ("is the input alive") would judge rosbag play and
+       this machine, not the sensors: a stall of either is not a sensor fault, and what the live
+       run's watchdogs decided is in the bag (under /recorded/). They are widened to watchdog_s;
+       the checks in data time (rates, ages of the data, skew) stay as configured. -->
+  <rosparam unless="$(eval float(watchdog_s) == 0)" subst_value="true">
+    kinect_inner_left_robot_filter: {max_age_s: $(arg watchdog_s)}
+    kinect_inner_right_robot_filter: {max_age_s: $(arg watchdog_s)}
+    distance_fusion: {max_sample_age_s: $(arg watchdog_s), max_health_age_s: $(arg watchdog_s)}
+    scanner_zones: {watchdog_override_s: $(arg watchdog_s)}
+    safety_manager:
+      inputs:
+        distance: {max_age_s: $(arg watchdog_s)}
+        scanners: {max_age_s: $(arg watchdog_s)}
+        cell_io: {max_age_s: $(arg watchdog_s)}
+        joint_states: {max_age_s: $(arg watchdog_s)}
+  </rosparam>
+  <!-- A bag holds the messages in the order the recorder received them, not in the order of
+       their stamps: a depth frame, rendered and sent later than the joint states of its instant,
+       and one scanner's scans can come up to a few frames behind. The data-time checks of that
+       order are widened to order_tolerance_s. -->
+  <rosparam unless="$(eval float(order_tolerance_s) == 0)" subst_value="true">
+    kinect_inner_left_distance: {max_frame_age_s: $(arg order_tolerance_s)}
+    kinect_inner_right_distance: {max_frame_age_s: $(arg order_tolerance_s)}
+    scanner_zones: {max_scan_skew_override_s: $(arg order_tolerance_s)}
+  </rosparam>
   <node if="$(arg status)" pkg="cell_description" type="cell_status.py" name="cell_status" output="screen"/>
   <!-- What the recorded run made of its inputs is played under /recorded/, beside what this
        replay makes of them. -->

@@ -11,7 +11,9 @@
 //             clusters, persons, the robot's footprint, at ~markers_rate_hz); <scanner>/health
 //             (cell_msgs/SensorHealth) per scan; /diagnostics.
 // Parameters: ~config_file (config/scanner_zones.yaml, required), ~robot_root_link,
-//             ~tool_mount_link, ~tools, ~watchdog_rate_hz (20), ~markers_rate_hz (10).
+//             ~tool_mount_link, ~tools, ~watchdog_rate_hz (20), ~markers_rate_hz (10),
+//             ~watchdog_override_s (0: the config's health.max_age_s and max_joint_age_s),
+//             ~max_scan_skew_override_s (0: the config's max_scan_skew_s); a replay widens them.
 // Safety inputs are subscribed at start (never lazily); a bad configuration refuses to start,
 // naming the parameter or key.
 #include <ros/ros.h>
@@ -97,6 +99,25 @@ private:
     try
     {
       ScannerZonesConfig config = parseScannerZonesConfig(text.str());
+      // A replay (launch/replay.launch) widens the steady-time watchdogs: there they would judge
+      // the player and the machine, not the scanners.
+      double watchdog_override = 0.0;
+      pnh.param("watchdog_override_s", watchdog_override, watchdog_override);
+      if (watchdog_override < 0.0 || watchdog_override > 5.0)
+        fail("parameter ~watchdog_override_s must be in [0, 5] (0: the config's)");
+      if (watchdog_override > 0.0)
+      {
+        config.health.max_age_s = watchdog_override;
+        config.max_joint_age_s = watchdog_override;
+      }
+      // ... and the scanners' skew: a bag holds the messages in the order the recorder got them,
+      // not in the order of their stamps.
+      double skew_override = 0.0;
+      pnh.param("max_scan_skew_override_s", skew_override, skew_override);
+      if (skew_override < 0.0 || skew_override > 1.0)
+        fail("parameter ~max_scan_skew_override_s must be in [0, 1] (0: the config's)");
+      if (skew_override > 0.0)
+        config.max_scan_skew_s = skew_override;
       std::vector<ScannerConfig> scanners;
       double height = NAN;
       for (const auto& name : config.scanners)
