@@ -96,7 +96,7 @@ GestureTrackingConfig parseGestureTrackingConfig(const std::string& yaml_text)
     {
       std::vector<const char*> names;
       for (std::size_t i = 0; i < kCommands; ++i)
-        names.push_back(commandName(static_cast<Command>(i)));
+        names.push_back(commandKey(static_cast<Command>(i)));
       yamlAllowOnly(h, "gestures.hold_s",
                     { names[0], names[1], names[2], names[3], names[4], names[5], names[6] });
       for (std::size_t i = 0; i < kCommands; ++i)

@@ -6,28 +6,6 @@
 namespace gesture_tracking
 {
 
-const char* commandName(Command command)
-{
-  switch (command)
-  {
-    case Command::ActivateCommunication:
-      return "activate_communication";
-    case Command::DeactivateCommunication:
-      return "deactivate_communication";
-    case Command::StartMotion:
-      return "start_motion";
-    case Command::StopMotion:
-      return "stop_motion";
-    case Command::SpeedLimitOn:
-      return "speed_limit_on";
-    case Command::SpeedLimitOff:
-      return "speed_limit_off";
-    case Command::RequestEnter:
-      return "request_enter";
-  }
-  return "unknown";
-}
-
 bool poseCommand(const PersonObservation& person, double min_confidence, Command& command)
 {
   auto sure = [&](const HandObservation& h, HandState s) { return h.state == s && h.confidence >= min_confidence; };
@@ -68,7 +46,7 @@ void GestureConfig::validate() const
 {
   for (std::size_t i = 0; i < kCommands; ++i)
     if (!(hold_s[i] > 0.0) || !std::isfinite(hold_s[i]))
-      throw std::invalid_argument(std::string("gestures.hold_s.") + commandName(static_cast<Command>(i)) +
+      throw std::invalid_argument(std::string("gestures.hold_s.") + commandKey(static_cast<Command>(i)) +
                                   ": must be > 0");
   if (!(max_gap_s >= 0.0))
     throw std::invalid_argument("gestures.max_gap_s: must be >= 0");

@@ -111,6 +111,100 @@ void PersonSegmenter::collect(const cv::Mat& depth, double stamp_s)
   }
 }
 
+int PersonSegmenter::splitAtHeads(int labels, int grid_w, int grid_h)
+{
+  // Each floor cell's highest point, and its points (sorted by cell, counting sort).
+  const std::size_t cells = cell_count_.size();
+  std::vector<float> top(cells, -1.0f);
+  std::vector<int> first(cells + 1, 0), by_cell(points_.size());
+  for (std::size_t i = 0; i < points_.size(); ++i)
+  {
+    top[cells_[i]] = std::max(top[cells_[i]], points_[i].z());
+    ++first[cells_[i] + 1];
+  }
+  for (std::size_t c = 0; c < cells; ++c)
+    first[c + 1] += first[c];
+  {
+    std::vector<int> next(first.begin(), first.end() - 1);
+    for (std::size_t i = 0; i < points_.size(); ++i)
+      by_cell[next[cells_[i]]++] = static_cast<int>(i);
+  }
+  // A head is a peak: a cell tall enough for a person, at least 0.1 m higher than everything of
+  // its group 0.2-0.3 m around (the shoulders, 0.25-0.3 m below the head's top), with a trunk
+  // under it: points 0.7-1.0 m below its top within one cell around (a person's chest and belly,
+  // or a seated one's hips). A raised hand is a peak as high as a head, but its arm comes down
+  // to the shoulder, 0.4-0.5 m to the side, and no lower than the shoulder: nothing of it is
+  // that low under it. Heads are taken highest first, each at least 0.4 m from the higher heads
+  // of its group (two people side by side are further apart).
+  constexpr float kTrunkFrom = 0.7f, kTrunkTo = 1.0f, kPeak = 0.1f;
+  constexpr double kRingFrom = 0.2, kRingTo = 0.3, kHeadsApart = 0.4;
+  const int ring = static_cast<int>(std::ceil(kRingTo / config_.grid_cell_m));
+  const int min_trunk_points = std::max(1, config_.min_points / 10);
+  struct Head
+  {
+    int cell, group;
+  };
+  std::vector<int> order;
+  for (int c = 0; c < static_cast<int>(cells); ++c)
+    if (cell_label_[c] >= 0 && top[c] >= config_.min_person_height_m)
+      order.push_back(c);
+  std::sort(order.begin(), order.end(), [&](int a, int b) { return top[a] > top[b] || (top[a] == top[b] && a < b); });
+  const double cell = config_.grid_cell_m;
+  auto apart = [&](int a, int b)
+  { return std::hypot((a % grid_w - b % grid_w) * cell, (a / grid_w - b / grid_w) * cell); };
+  std::vector<Head> heads;
+  for (int c : order)
+  {
+    const bool near_a_higher_head = std::any_of(heads.begin(), heads.end(), [&](const Head& h)
+                                                { return h.group == cell_label_[c] && apart(h.cell, c) < kHeadsApart; });
+    if (near_a_higher_head)
+      continue;
+    const int cx = c % grid_w, cy = c / grid_w;
+    bool peak = true;
+    for (int ny = std::max(0, cy - ring); ny <= std::min(grid_h - 1, cy + ring) && peak; ++ny)
+      for (int nx = std::max(0, cx - ring); nx <= std::min(grid_w - 1, cx + ring) && peak; ++nx)
+      {
+        const int n = ny * grid_w + nx;
+        const double d = apart(c, n);
+        peak = cell_label_[n] != cell_label_[c] || d < kRingFrom - 1e-6 || d > kRingTo + 1e-6 || top[n] <= top[c] - kPeak;
+      }
+    if (!peak)
+      continue;
+    int trunk = 0;
+    for (int ny = std::max(0, cy - 1); ny <= std::min(grid_h - 1, cy + 1); ++ny)
+      for (int nx = std::max(0, cx - 1); nx <= std::min(grid_w - 1, cx + 1); ++nx)
+      {
+        const int n = ny * grid_w + nx;
+        for (int k = first[n]; k < first[n + 1]; ++k)
+        {
+          const float below = top[c] - points_[by_cell[k]].z();
+          trunk += below >= kTrunkFrom && below <= kTrunkTo;
+        }
+      }
+    if (trunk >= min_trunk_points)
+      heads.push_back({ c, cell_label_[c] });
+  }
+  // A group with more than one head is split: each of its cells goes to the nearest head.
+  std::vector<int> heads_in(static_cast<std::size_t>(labels), 0);
+  for (const Head& h : heads)
+    ++heads_in[static_cast<std::size_t>(h.group)];
+  std::vector<int> head_label(heads.size(), -1);
+  for (int c = 0; c < static_cast<int>(cells); ++c)
+  {
+    const int group = cell_label_[c];
+    if (group < 0 || heads_in[static_cast<std::size_t>(group)] < 2)
+      continue;
+    std::size_t nearest = heads.size();
+    for (std::size_t k = 0; k < heads.size(); ++k)
+      if (heads[k].group == group && (nearest == heads.size() || apart(heads[k].cell, c) < apart(heads[nearest].cell, c)))
+        nearest = k;
+    if (head_label[nearest] < 0)
+      head_label[nearest] = labels++;
+    cell_label_[c] = head_label[nearest];
+  }
+  return labels;
+}
+
 std::vector<PersonCloud> PersonSegmenter::segment(const cv::Mat& depth, double stamp_s)
 {
   if (depth.cols != camera_.width || depth.rows != camera_.height)
@@ -164,6 +258,7 @@ std::vector<PersonCloud> PersonSegmenter::segment(const cv::Mat& depth, double s
     }
     ++labels;
   }
+  labels = splitAtHeads(labels, grid_w, grid_h);
 
   std::vector<PersonCloud> groups(static_cast<std::size_t>(labels));
   for (std::size_t i = 0; i < points_.size(); ++i)

@@ -52,6 +52,8 @@ struct RunReport
   /// Raised hands: [band][true open/closed][estimated open/closed/unknown].
   std::array<std::array<std::array<std::size_t, 3>, 2>, kBands> hand_confusion{};
   std::vector<CommandEvent> reference, tracked;
+  /// For each tracked command: the people its camera saw then (tracked and true), to tell why.
+  std::vector<std::string> tracked_context;
   std::vector<double> frame_s;  ///< tracker time per frame (wall)
   double simulated_s = 0.0;
 };
@@ -135,7 +137,30 @@ inline RunReport runScenario(const cell_sim::Scenario& scenario, double max_s = 
       for (const TrackedPerson& p : people)
         observations.push_back({ p.id, observed(p.skeleton.left), observed(p.skeleton.right) });
       for (const CommandEvent& e : machine.update(frame.camera, frame.stamp_s, observations))
+      {
         report.tracked.push_back(e);
+        std::string context = "tracked";
+        char item[160];
+        for (const TrackedPerson& p : people)
+        {
+          std::snprintf(item, sizeof(item), " [%d at (%.2f, %.2f) top %.2f, %zu points, L%s R%s]", p.id,
+                        p.skeleton.floor_xy.x(), p.skeleton.floor_xy.y(), p.skeleton.joints[0].z(), p.points,
+                        p.skeleton.left.raised ? "^" : "_", p.skeleton.right.raised ? "^" : "_");
+          context += item;
+        }
+        context += "; true";
+        for (std::size_t i = 0; i < timelines.size(); ++i)
+        {
+          const cell_sim::PersonInstant instant = timelines[i].at(frame.stamp_s);
+          if (!instant.present)
+            continue;
+          std::snprintf(item, sizeof(item), " [%s at (%.2f, %.2f) %s %.2f m]", scenario.people[i].name.c_str(),
+                        instant.body.position_xy.x(), instant.body.position_xy.y(), instant.activity.c_str(),
+                        bodies[i]->body().stature_m);
+          context += item;
+        }
+        report.tracked_context.push_back(context);
+      }
       report.frame_s.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
 
       // The truth of the people in this camera's region.
@@ -351,12 +376,16 @@ inline cell_sim::Scenario accuracyScenario(human_model::Sex sex, double percenti
   return s;
 }
 
+/// How far beside the operator the command scenario's bystander stands (m).
+constexpr double kBystanderAsideM = 1.3;
+
 /// The scripted command sequence: the operator in front of the left (right: `right_door`) door at
 /// `distance_m` activates, starts, stops, switches the speed limit on and off, asks to enter and
 /// deactivates, with the arms down in between; a second person beside them gives the start pose
-/// while the operator is engaged (it must not count); a passer-by walks through behind them.
+/// while the operator is engaged (it must not count), `bystander_aside_m` to the side; a passer-by
+/// walks through behind them.
 inline cell_sim::Scenario commandScenario(human_model::Sex sex, double percentile, double distance_m, bool right_door,
-                                          std::uint32_t seed)
+                                          std::uint32_t seed, double bystander_aside_m = kBystanderAsideM)
 {
   using human_model::HandState;
   cell_sim::Scenario s = baseScenario("gesture_commands", 36.0, seed);
@@ -390,7 +419,7 @@ inline cell_sim::Scenario commandScenario(human_model::Sex sex, double percentil
   other.sex = sex == human_model::Sex::Male ? human_model::Sex::Female : human_model::Sex::Male;
   other.percentile = 50.0;
   other.body_seed = seed + 1;
-  other.start_xy = Eigen::Vector2d(camera_x + sign * std::min(3.5, distance_m + 0.4), 0.6 - 1.3);
+  other.start_xy = Eigen::Vector2d(camera_x + sign * std::min(3.5, distance_m + 0.4), 0.6 - bystander_aside_m);
   other.start_heading_rad = p.start_heading_rad;
   other.actions.push_back(raiseHands(6.0, 2.0, true, O, true, O));   // start, while the operator is engaged
   other.actions.push_back(raiseHands(10.0, 2.0, false, O, true, O)); // activate: already engaged

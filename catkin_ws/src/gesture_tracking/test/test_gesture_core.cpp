@@ -33,7 +33,15 @@ DepthCamera camera()
 struct Slab
 {
   double x, y, width, height;  ///< a person-sized plate facing the camera at cell x (< 0)
+  double bottom = 0.0;         ///< its lower edge (m)
 };
+
+/// A person as two slabs: a trunk as wide as the shoulders, up to the shoulders (0.82 of the
+/// stature), and the head (0.18 m wide) above it.
+std::vector<Slab> person(double x, double y, double stature)
+{
+  return { { x, y, 0.45, 0.82 * stature }, { x, y, 0.18, stature, 0.8 * stature } };
+}
 
 /// Depth (mm) of a scene of slabs and a floor, by ray casting.
 cv::Mat render(const DepthCamera& c, const std::vector<Slab>& slabs, bool floor = true)
@@ -52,7 +60,7 @@ cv::Mat render(const DepthCamera& c, const std::vector<Slab>& slabs, bool floor 
         if (d <= 0)
           continue;
         const Eigen::Vector3d p = o + d * ray;
-        if (std::abs(p.y() - s.y) < 0.5 * s.width && p.z() >= 0.0 && p.z() <= s.height)
+        if (std::abs(p.y() - s.y) < 0.5 * s.width && p.z() >= s.bottom && p.z() <= s.height)
           best = std::min(best, d);
       }
       if (floor && ray.z() < 0)
@@ -120,6 +128,36 @@ TEST(PersonSegmenter, FindsPeopleAndNotTheFloor)
   EXPECT_TRUE(segmenter.segment(render(camera(), { { -2.5, 0.0, 0.45, 0.6 } }), 0.3).empty());
   EXPECT_THROW(segmenter.segment(cv::Mat(10, 10, CV_16UC1, cv::Scalar(0)), 0.4), std::invalid_argument);
   EXPECT_THROW(segmenter.segment(cv::Mat(424, 512, CV_8UC1, cv::Scalar(0)), 0.4), std::invalid_argument);
+}
+
+TEST(PersonSegmenter, TwoPeopleSideBySideAreTwoAndARaisedArmIsNotAPerson)
+{
+  PersonSegmenter segmenter(segmentation(), camera());
+  auto scene = [](std::initializer_list<std::vector<Slab>> parts)
+  {
+    std::vector<Slab> all;
+    for (const auto& p : parts)
+      all.insert(all.end(), p.begin(), p.end());
+    return all;
+  };
+  // Shoulder to shoulder (5 cm apart): one group on the floor grid, but two heads with a trunk.
+  const std::vector<PersonCloud> two =
+      segmenter.segment(render(camera(), scene({ person(-2.5, -0.25, 1.75), person(-2.5, 0.25, 1.65) })), 0.0);
+  ASSERT_EQ(two.size(), 2u);
+  EXPECT_NEAR(std::abs(two[0].floor_xy.y() - two[1].floor_xy.y()), 0.5, 0.1);
+  // A person with a raised arm (the simulator's pose: the upper arm out to the side and a little
+  // up, the forearm vertical), the hand higher than the head: one person.
+  const std::vector<Slab> raised_arm{ { -2.5, 0.36, 0.3, 1.54, 1.42 }, { -2.5, 0.5, 0.08, 1.97, 1.48 } };
+  const std::vector<PersonCloud> one =
+      segmenter.segment(render(camera(), scene({ person(-2.5, 0.0, 1.75), raised_arm })), 0.1);
+  ASSERT_EQ(one.size(), 1u);
+  EXPECT_NEAR(one[0].top_m, 1.97, 0.02);
+  // Two people side by side, the second raising that arm on the far side: it stays theirs.
+  const std::vector<PersonCloud> pair = segmenter.segment(
+      render(camera(), scene({ person(-2.5, -0.5, 1.75), person(-2.5, 0.0, 1.65), raised_arm })), 0.2);
+  ASSERT_EQ(pair.size(), 2u);
+  const PersonCloud& raising = pair[0].floor_xy.y() > pair[1].floor_xy.y() ? pair[0] : pair[1];
+  EXPECT_NEAR(raising.top_m, 1.97, 0.02);
 }
 
 TEST(PersonSegmenter, TheBackgroundModelLearnsWhatStaysAndStillSeesWhatComesInFront)

@@ -49,7 +49,9 @@ TEST(GesturesOnSimulator, RaisedHandsAndElbowsWithin10cmAndHandStatesUpTo2_5m)
     EXPECT_GE(fractionBelow(r.raised_hand_error_m, 0.1), 0.9);
     EXPECT_GE(fractionBelow(r.raised_elbow_error_m, 0.1), 0.9);
     if (c.distance <= 2.5)
+    {
       EXPECT_GE(handStateCorrect(r, 2.5), 0.95);
+    }
     for (human_model::Joint j : { human_model::Joint::Head, human_model::Joint::Neck, human_model::Joint::ShoulderLeft,
                                   human_model::Joint::ShoulderRight, human_model::Joint::SpineMid })
       EXPECT_GE(fractionBelow(r.joint_error_m[static_cast<std::size_t>(j)], 0.1), 0.9) << human_model::jointName(j);

@@ -1,6 +1,7 @@
 #include "safety_manager/safety_logic.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -41,25 +42,34 @@ bool isCollaborative(Phase phase)
   return phase == Phase::SO || phase == Phase::QA || phase == Phase::MF;
 }
 
+namespace
+{
+struct CommandNames
+{
+  const char* name;  ///< for people
+  const char* key;   ///< for configuration files
+};
+constexpr std::array<CommandNames, kCommands> kCommandNames{ {
+    { "activate communication", "activate_communication" },
+    { "deactivate communication", "deactivate_communication" },
+    { "start motion", "start_motion" },
+    { "stop motion", "stop_motion" },
+    { "speed limitation on", "speed_limit_on" },
+    { "speed limitation off", "speed_limit_off" },
+    { "request to enter", "request_enter" },
+} };
+}  // namespace
+
 const char* commandName(Command command)
 {
-  switch (command)
-  {
-    case Command::ActivateCommunication:
-      return "activate communication";
-    case Command::DeactivateCommunication:
-      return "deactivate communication";
-    case Command::StartMotion:
-      return "start motion";
-    case Command::StopMotion:
-      return "stop motion";
-    case Command::SpeedLimitOn:
-      return "speed limitation on";
-    case Command::SpeedLimitOff:
-      return "speed limitation off";
-    default:
-      return "request to enter";
-  }
+  const auto i = static_cast<std::size_t>(command);
+  return i < kCommands ? kCommandNames[i].name : "unknown";
+}
+
+const char* commandKey(Command command)
+{
+  const auto i = static_cast<std::size_t>(command);
+  return i < kCommands ? kCommandNames[i].key : "unknown";
 }
 
 void SafetyConfig::validate() const

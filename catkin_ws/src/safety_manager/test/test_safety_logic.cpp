@@ -151,6 +151,21 @@ TEST(SafetyLogic, NothingYetIsAStopNeverClear)
   EXPECT_EQ(logic.evaluate(t + 1.0).mode, Mode::EmergencyStop);
 }
 
+TEST(Commands, EachHasItsOwnNameAndKeyInTheMessagesNumbering)
+{
+  EXPECT_STREQ(commandName(Command::ActivateCommunication), "activate communication");
+  EXPECT_STREQ(commandKey(Command::RequestEnter), "request_enter");
+  EXPECT_EQ(static_cast<int>(Command::RequestEnter), 6);  // cell_msgs/SafetyCommand REQUEST_ENTER
+  EXPECT_STREQ(commandName(static_cast<Command>(kCommands)), "unknown");
+  EXPECT_STREQ(commandKey(static_cast<Command>(kCommands)), "unknown");
+  for (std::size_t i = 0; i < kCommands; ++i)
+    for (std::size_t j = 0; j < i; ++j)
+    {
+      EXPECT_STRNE(commandName(static_cast<Command>(i)), commandName(static_cast<Command>(j)));
+      EXPECT_STRNE(commandKey(static_cast<Command>(i)), commandKey(static_cast<Command>(j)));
+    }
+}
+
 TEST(SafetyLogic, MotionNeedsAStartAndCommandsNeedCommunication)
 {
   Cell c;

@@ -22,24 +22,16 @@
 #include <vector>
 
 #include "gesture_tracking/skeleton_estimator.h"
+#include "safety_manager/safety_logic.h"
 
 namespace gesture_tracking
 {
 
-/// The numbers are cell_msgs/SafetyCommand's.
-enum class Command : std::uint8_t
-{
-  ActivateCommunication = 0,
-  DeactivateCommunication = 1,
-  StartMotion = 2,
-  StopMotion = 3,
-  SpeedLimitOn = 4,
-  SpeedLimitOff = 5,
-  RequestEnter = 6,
-};
-constexpr std::size_t kCommands = 7;
-/// snake_case: "activate_communication", ...
-const char* commandName(Command command);
+/// The safety manager's commands (cell_msgs/SafetyCommand's numbers).
+using safety_manager::Command;
+using safety_manager::commandKey;
+using safety_manager::commandName;
+using safety_manager::kCommands;
 
 struct HandObservation
 {

@@ -1,7 +1,7 @@
 // People in front of a door, from one outer depth camera: each valid pixel back-projected into the
 // cell frame with the camera's known pose, the floor, everything on the cell's side of the door
 // plane, out of range or part of the static background removed, and what is left grouped by
-// where it stands on the floor. ROS-free.
+// where it stands on the floor, a group with two heads split between them. ROS-free.
 #pragma once
 
 #include <Eigen/Geometry>
@@ -71,6 +71,9 @@ public:
 private:
   template <typename T>
   void collect(const cv::Mat& depth, double stamp_s);
+  /// Splits the groups that hold more than one head (people standing closer than the grid
+  /// separates): returns the new number of labels.
+  int splitAtHeads(int labels, int grid_w, int grid_h);
 
   SegmentationConfig config_;
   DepthCamera camera_;

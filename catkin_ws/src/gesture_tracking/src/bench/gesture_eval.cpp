@@ -1,10 +1,12 @@
 // The gesture tracker's acceptance figures on the simulator (not run by the tests):
-//   ./cell env rosrun gesture_tracking gesture_eval [accuracy] [commands] [passers-by HOURS] [bench]
+//   ./cell env rosrun gesture_tracking gesture_eval [accuracy] [commands] [commands-aside M] [passers-by HOURS [SEED]] [bench]
 // accuracy: per joint, mean error and fraction within 10 cm over the stature x distance x
 //   standing/seated grid; raised hands and elbows; hand-state confusion by distance.
 // commands: precision and recall per command, wrong commands, latency on the scripted sequences.
+// commands-aside M: the same with the bystander M m beside the operator (1.3 m in `commands`).
 // passers-by: false activations per hour with only passers-by, for HOURS simulated hours.
 // bench: time per frame per camera (the figures of every mode include it).
+#include <cctype>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -85,7 +87,7 @@ void accuracy()
   printTiming("accuracy", all.frame_s);
 }
 
-void commands()
+void commands(double bystander_aside_m)
 {
   CommandScore total;
   std::vector<double> frame_s;
@@ -101,7 +103,8 @@ void commands()
                          { human_model::Sex::Male, 5, 3.5, true },    { human_model::Sex::Female, 95, 2.5, false } };
   for (const Case& c : cases)
   {
-    const RunReport r = runScenario(commandScenario(c.sex, c.percentile, c.distance, c.right_door, ++seed));
+    const RunReport r =
+        runScenario(commandScenario(c.sex, c.percentile, c.distance, c.right_door, ++seed, bystander_aside_m));
     const CommandScore s = scoreCommands(r);
     std::size_t ref = 0, tr = 0, m = 0;
     for (std::size_t i = 0; i < kCommands; ++i)
@@ -133,17 +136,22 @@ void commands()
   printTiming("commands", frame_s);
 }
 
-void passersBy(double hours)
+void passersBy(double hours, std::uint32_t seed)
 {
   const double duration = hours * 3600.0;
-  const RunReport r = runScenario(passersByScenario(duration, 4, 900));
+  const RunReport r = runScenario(passersByScenario(duration, 4, seed));
   std::size_t activations = 0;
-  for (const CommandEvent& e : r.tracked)
+  for (std::size_t i = 0; i < r.tracked.size(); ++i)
+  {
+    const CommandEvent& e = r.tracked[i];
     if (e.command == Command::ActivateCommunication)
       ++activations;
-  std::printf("passers-by: %.2f simulated hours, %zu person frames, %zu commands (%zu activations): %.2f false "
+    std::printf("  %s at %.2f s (%s/%d, %s): %s\n", commandName(e.command), e.stamp_s, e.camera.c_str(), e.person,
+                e.reason.c_str(), r.tracked_context[i].c_str());
+  }
+  std::printf("passers-by (seed %u): %.2f simulated hours, %zu person frames, %zu commands (%zu activations): %.2f false "
               "activations per hour\n",
-              r.simulated_s / 3600.0, r.person_frames, r.tracked.size(), activations, activations / (r.simulated_s / 3600.0));
+              seed, r.simulated_s / 3600.0, r.person_frames, r.tracked.size(), activations, activations / (r.simulated_s / 3600.0));
   printTiming("passers-by", r.frame_s);
 }
 
@@ -159,9 +167,18 @@ int main(int argc, char** argv)
     if (mode == "accuracy")
       accuracy();
     else if (mode == "commands")
-      commands();
+      commands(kBystanderAsideM);
+    else if (mode == "commands-aside" && i + 1 < argc)
+      commands(std::atof(argv[++i]));  // the bystander that far to the side (m)
     else if (mode == "passers-by" && i + 1 < argc)
-      passersBy(std::atof(argv[++i]));
+    {
+      // passers-by HOURS [SEED]
+      const double hours = std::atof(argv[++i]);
+      std::uint32_t seed = 900;
+      if (i + 1 < argc && std::isdigit(static_cast<unsigned char>(argv[i + 1][0])))
+        seed = static_cast<std::uint32_t>(std::atol(argv[++i]));
+      passersBy(hours, seed);
+    }
     else if (mode == "one" && i + 3 < argc)
     {
       // one DISTANCE SITTING(0/1) PERCENTILE: a single accuracy scenario (a man), for debugging
@@ -180,14 +197,14 @@ int main(int argc, char** argv)
     }
     else
     {
-      std::fprintf(stderr, "usage: gesture_eval [accuracy] [commands] [passers-by HOURS] [bench]\n");
+      std::fprintf(stderr, "usage: gesture_eval [accuracy] [commands] [commands-aside M] [passers-by HOURS [SEED]] [bench]\n");
       return 2;
     }
   }
   if (!any)
   {
     accuracy();
-    commands();
+    commands(kBystanderAsideM);
   }
   return 0;
 }

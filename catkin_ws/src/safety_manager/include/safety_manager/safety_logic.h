@@ -5,6 +5,7 @@
 // stop, never to "clear".
 #pragma once
 
+#include <cstddef>
 #include <optional>
 #include <string>
 #include <vector>
@@ -30,18 +31,22 @@ const char* phaseName(Phase phase);
 /// unknown phase does not either).
 bool isCollaborative(Phase phase);
 
-/// Contactless commands (the gestures of section 7.1).
+/// Contactless commands (the gestures of section 7.1). The numbers are cell_msgs/SafetyCommand's.
 enum class Command
 {
-  ActivateCommunication,
-  DeactivateCommunication,
-  StartMotion,
-  StopMotion,
-  SpeedLimitOn,
-  SpeedLimitOff,
-  RequestEnter,
+  ActivateCommunication = 0,
+  DeactivateCommunication = 1,
+  StartMotion = 2,
+  StopMotion = 3,
+  SpeedLimitOn = 4,
+  SpeedLimitOff = 5,
+  RequestEnter = 6,
 };
+constexpr std::size_t kCommands = 7;
+/// For people: "activate communication", ... ("unknown" out of range).
 const char* commandName(Command command);
+/// For configuration files: "activate_communication", ... ("unknown" out of range).
+const char* commandKey(Command command);
 
 /// How an input is watched: it must keep coming at least every max_age_s (steady time).
 struct InputWatch
