@@ -10,6 +10,12 @@
 
 namespace gesture_tracking
 {
+namespace
+{
+/// Pixels this close to the image's edge (beyond the pixel step) count as on it: the depth
+/// camera's outermost pixels are often invalid, so a person cut by the edge may end a pixel in.
+constexpr int kImageEdgePixels = 2;
+}  // namespace
 
 void SegmentationConfig::validate() const
 {
@@ -65,6 +71,7 @@ void PersonSegmenter::collect(const cv::Mat& depth, double stamp_s)
   const float cell = static_cast<float>(config_.grid_cell_m);
   const int grid_w = static_cast<int>(std::ceil((hi.x() - lo.x()) / cell));
   const int step = config_.pixel_step;
+  const int edge = kImageEdgePixels + step;
   background_pixels_ = 0;
 
   for (int v = 0; v < camera_.height; v += step)
@@ -106,6 +113,7 @@ void PersonSegmenter::collect(const cv::Mat& depth, double stamp_s)
       const int gx = static_cast<int>((p.x() - lo.x()) / cell), gy = static_cast<int>((p.y() - lo.y()) / cell);
       points_.push_back(p);
       areas_.push_back((d / fx) * (d / fy) * static_cast<float>(step * step));
+      on_edge_.push_back(u < edge || u >= camera_.width - edge || v < edge);
       cells_.push_back(gy * grid_w + gx);
     }
   }
@@ -213,6 +221,7 @@ std::vector<PersonCloud> PersonSegmenter::segment(const cv::Mat& depth, double s
                                 std::to_string(camera_.height));
   points_.clear();
   areas_.clear();
+  on_edge_.clear();
   cells_.clear();
   if (depth.type() == CV_16UC1)
     collect<std::uint16_t>(depth, stamp_s);
@@ -266,6 +275,7 @@ std::vector<PersonCloud> PersonSegmenter::segment(const cv::Mat& depth, double s
     PersonCloud& g = groups[static_cast<std::size_t>(cell_label_[cells_[i]])];
     g.points.push_back(points_[i]);
     g.pixel_area_m2.push_back(areas_[i]);
+    g.cut_by_image_edge = g.cut_by_image_edge || on_edge_[i];
   }
   std::vector<PersonCloud> people;
   for (PersonCloud& g : groups)

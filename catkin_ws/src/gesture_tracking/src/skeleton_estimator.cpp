@@ -312,6 +312,17 @@ SkeletonEstimate SkeletonEstimator::estimate(const PersonCloud& person, const Ei
     hand.confidence =
         hand.state == HandState::Unknown ? 0.0 : std::clamp(std::abs(hand.relief_m - mid) / sure_at, 0.0, 1.0);
   }
+  if (person.cut_by_image_edge)
+  {
+    // Part of the person is out of view: what is highest may be a cut body (or someone else
+    // beside them), not a raised hand. A gesture needs the whole person in the image.
+    for (HandEstimate* hand : { &out.left, &out.right })
+    {
+      hand->raised = false;
+      hand->state = HandState::Unknown;
+      hand->confidence = 0.0;
+    }
+  }
   return out;
 }
 

@@ -162,6 +162,16 @@ inline RunReport runScenario(const cell_sim::Scenario& scenario, double max_s = 
         report.tracked_context.push_back(context);
       }
       report.frame_s.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      if (std::getenv("GESTURE_DEBUG_PEOPLE") && report.frames % 20 == 0)
+        for (const TrackedPerson& p : people)
+          std::fprintf(stderr, "t %.2f %s: %d at (%.2f, %.2f), %zu points, stature %.2f sitting %d head z %.2f "
+                       "L(r%d s%d c%.2f z %.2f) R(r%d s%d c%.2f z %.2f)\n",
+                       frame.stamp_s, frame.camera.c_str(), p.id, p.skeleton.floor_xy.x(), p.skeleton.floor_xy.y(),
+                       p.points, p.skeleton.stature_m, p.skeleton.sitting, p.skeleton.joints[0].z(),
+                       p.skeleton.left.raised, static_cast<int>(p.skeleton.left.state), p.skeleton.left.confidence,
+                       p.skeleton.joints[static_cast<std::size_t>(human_model::Joint::HandLeft)].z(),
+                       p.skeleton.right.raised, static_cast<int>(p.skeleton.right.state), p.skeleton.right.confidence,
+                       p.skeleton.joints[static_cast<std::size_t>(human_model::Joint::HandRight)].z());
 
       // The truth of the people in this camera's region.
       const SegmentationConfig& region = config.forCamera(frame.camera).segmentation;
@@ -470,6 +480,28 @@ inline cell_sim::Scenario passersByScenario(double duration_s, int people, std::
       t += 14.0 / a.speed_mps * 0.5 + pause(random);
     }
     s.people.push_back(p);
+  }
+  return s;
+}
+
+/// The people of `scenario` frozen where they are at `at_s` (standing, as they face), for
+/// `duration_s`: a moment of a long run looked at again, for debugging.
+inline cell_sim::Scenario frozenScenario(const cell_sim::Scenario& scenario, double at_s, double duration_s)
+{
+  cell_sim::Scenario s = baseScenario(scenario.name + "_frozen", duration_s, 1);
+  for (const cell_sim::PersonSpec& spec : scenario.people)
+  {
+    const human_model::Person body(spec.stature_m ? human_model::Anthropometry::fromStature(*spec.stature_m)
+                                                  : human_model::Anthropometry::fromPercentile(spec.sex, spec.percentile,
+                                                                                              spec.body_seed));
+    const cell_sim::PersonInstant instant = cell_sim::PersonTimeline(spec, body).at(at_s);
+    if (!instant.present)
+      continue;
+    cell_sim::PersonSpec frozen = spec;
+    frozen.actions.clear();
+    frozen.start_xy = instant.body.position_xy;
+    frozen.start_heading_rad = instant.body.heading_rad;
+    s.people.push_back(frozen);
   }
   return s;
 }

@@ -6,6 +6,7 @@
 #include <opencv2/core.hpp>
 
 #include "gesture_tracking/config.h"
+#include "gesture_tracking/skeleton_estimator.h"
 
 using namespace gesture_tracking;
 
@@ -158,6 +159,35 @@ TEST(PersonSegmenter, TwoPeopleSideBySideAreTwoAndARaisedArmIsNotAPerson)
   ASSERT_EQ(pair.size(), 2u);
   const PersonCloud& raising = pair[0].floor_xy.y() > pair[1].floor_xy.y() ? pair[0] : pair[1];
   EXPECT_NEAR(raising.top_m, 1.97, 0.02);
+}
+
+TEST(PersonSegmenter, APersonCutByTheImagesEdgeRaisesNoHand)
+{
+  PersonSegmenter segmenter(segmentation(), camera());
+  const SkeletonEstimator estimator{ SkeletonConfig() };
+  const Eigen::Vector3d camera_position = camera().cell_T_optical.translation();
+  // The right arm raised (the person faces the camera, which looks along -x: their right is -y).
+  auto raising = [](double y)
+  {
+    std::vector<Slab> s = person(-2.5, y, 1.75);
+    s.push_back({ -2.5, y - 0.36, 0.3, 1.54, 1.42 });
+    s.push_back({ -2.5, y - 0.5, 0.08, 1.97, 1.48 });
+    return s;
+  };
+  const std::vector<PersonCloud> whole = segmenter.segment(render(camera(), raising(0.0)), 0.0);
+  ASSERT_EQ(whole.size(), 1u);
+  EXPECT_FALSE(whole[0].cut_by_image_edge);
+  EXPECT_TRUE(estimator.estimate(whole[0], camera_position).right.raised);
+  // 1.6 m to the side at 2.5 m, at the image's edge (1.75 m): their left shoulder is out of view,
+  // the raised hand in it.
+  const std::vector<PersonCloud> cut = segmenter.segment(render(camera(), raising(1.6)), 0.1);
+  ASSERT_EQ(cut.size(), 1u);
+  EXPECT_TRUE(cut[0].cut_by_image_edge);
+  const SkeletonEstimate e = estimator.estimate(cut[0], camera_position);
+  EXPECT_FALSE(e.right.raised);
+  EXPECT_FALSE(e.left.raised);
+  EXPECT_EQ(e.right.state, HandState::Unknown);
+  EXPECT_EQ(e.right.confidence, 0.0);
 }
 
 TEST(PersonSegmenter, TheBackgroundModelLearnsWhatStaysAndStillSeesWhatComesInFront)

@@ -48,6 +48,10 @@ struct PersonCloud
   std::vector<float> pixel_area_m2;     ///< each point's footprint on a surface facing the camera, (d/fx)(d/fy)
   Eigen::Vector2d floor_xy{ 0, 0 };     ///< the mean of the points' x, y (m)
   double top_m = 0.0;                   ///< highest point (m)
+  /// Some of its pixels lie on the image's left, right or top edge: part of the person may be
+  /// out of view (at the sides of a camera looking down, the head leaves the image first), so
+  /// its top need not be its head, nor a high point its hand.
+  bool cut_by_image_edge = false;
 };
 
 /// The background model and the segmentation of one camera. Not thread-safe; one per camera.
@@ -84,6 +88,7 @@ private:
   std::vector<Eigen::Vector3f> points_;
   std::vector<float> areas_;
   std::vector<int> cells_;
+  std::vector<char> on_edge_;  ///< per point: its pixel is on the image's left, right or top edge
   std::vector<int> cell_count_, cell_label_;
 };
 

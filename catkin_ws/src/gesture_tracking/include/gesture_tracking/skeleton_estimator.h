@@ -82,7 +82,8 @@ class SkeletonEstimator
 {
 public:
   explicit SkeletonEstimator(const SkeletonConfig& config);
-  /// camera_position: the optical centre in `cell` (m): the person is taken to face it.
+  /// camera_position: the optical centre in `cell` (m): the person is taken to face it. A person
+  /// cut by the image's edge gets unknown hands, never raised ones.
   SkeletonEstimate estimate(const PersonCloud& person, const Eigen::Vector3d& camera_position) const;
 
 private:

@@ -190,6 +190,17 @@ int main(int argc, char** argv)
       std::printf("raised hands within 10 cm %.3f, elbows %.3f\n", fractionBelow(r.raised_hand_error_m, 0.1),
                   fractionBelow(r.raised_elbow_error_m, 0.1));
     }
+    else if (mode == "frozen" && i + 3 < argc)
+    {
+      // frozen HOURS SEED T: the passers-by of `passers-by HOURS SEED` frozen at T (s) for 3 s;
+      // with GESTURE_DEBUG_PEOPLE=1 the tracked people are printed
+      const double hours = std::atof(argv[i + 1]);
+      const auto seed = static_cast<std::uint32_t>(std::atol(argv[i + 2]));
+      const double at_s = std::atof(argv[i + 3]);
+      i += 3;
+      const RunReport r = runScenario(frozenScenario(passersByScenario(hours * 3600.0, 4, seed), at_s, 3.0));
+      std::printf("frozen at %.2f s: %zu commands\n", at_s, r.tracked.size());
+    }
     else if (mode == "bench")
     {
       const RunReport r = runScenario(commandScenario(human_model::Sex::Male, 50, 2.5, false, 1), 20.0);
