@@ -80,3 +80,19 @@ TEST(GesturesOnSimulator, PassersByActivateNothing)
   for (const CommandEvent& e : r.tracked)
     ADD_FAILURE() << commandName(e.command) << " at " << e.stamp_s << " s from " << e.camera << "/" << e.person;
 }
+
+TEST(GesturesOnSimulator, PassersByCloseTogetherActivateNothing)
+{
+  // The moments of the 2-hour passers-by run (seed 900) where earlier versions sent an
+  // activation: two people standing 0.3-0.46 m apart, one group on the floor grid, the other's
+  // head taken for a raised hand; the first two at the side of the right camera's image, their
+  // heads out of view. Each frozen for 2.5 s (the activation's hold is 1.5 s).
+  const cell_sim::Scenario passers_by = passersByScenario(7200.0, 4, 900);
+  for (double at_s : { 1256.5, 3971.2, 1442.2, 4635.0, 6393.7 })
+  {
+    const RunReport r = runScenario(frozenScenario(passers_by, at_s, 2.5));
+    EXPECT_GT(r.person_frames, 100u) << "at " << at_s << " s";  // they were in view
+    for (const CommandEvent& e : r.tracked)
+      ADD_FAILURE() << "at " << at_s << " s: " << commandName(e.command) << " from " << e.camera << "/" << e.person;
+  }
+}
