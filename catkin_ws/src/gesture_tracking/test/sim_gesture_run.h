@@ -82,6 +82,13 @@ inline HandObservation observed(const HandEstimate& e)
   return h;
 }
 
+/// A scripted person's body, built as the simulator builds it.
+inline human_model::Anthropometry anthropometryOf(const cell_sim::PersonSpec& spec)
+{
+  return spec.stature_m ? human_model::Anthropometry::fromStature(*spec.stature_m)
+                        : human_model::Anthropometry::fromPercentile(spec.sex, spec.percentile, spec.body_seed);
+}
+
 /// Runs `scenario` (its people are the test's); max_s limits the simulated time.
 inline RunReport runScenario(const cell_sim::Scenario& scenario, double max_s = 1e9)
 {
@@ -117,9 +124,7 @@ inline RunReport runScenario(const cell_sim::Scenario& scenario, double max_s = 
   std::vector<cell_sim::PersonTimeline> timelines;
   for (const cell_sim::PersonSpec& spec : scenario.people)
   {
-    bodies.push_back(std::make_unique<human_model::Person>(
-        spec.stature_m ? human_model::Anthropometry::fromStature(*spec.stature_m)
-                       : human_model::Anthropometry::fromPercentile(spec.sex, spec.percentile, spec.body_seed)));
+    bodies.push_back(std::make_unique<human_model::Person>(anthropometryOf(spec)));
     timelines.emplace_back(spec, *bodies.back());
   }
   while (!sim.finished() && sim.time() < max_s)
@@ -491,9 +496,7 @@ inline cell_sim::Scenario frozenScenario(const cell_sim::Scenario& scenario, dou
   cell_sim::Scenario s = baseScenario(scenario.name + "_frozen", duration_s, 1);
   for (const cell_sim::PersonSpec& spec : scenario.people)
   {
-    const human_model::Person body(spec.stature_m ? human_model::Anthropometry::fromStature(*spec.stature_m)
-                                                  : human_model::Anthropometry::fromPercentile(spec.sex, spec.percentile,
-                                                                                              spec.body_seed));
+    const human_model::Person body(anthropometryOf(spec));
     const cell_sim::PersonInstant instant = cell_sim::PersonTimeline(spec, body).at(at_s);
     if (!instant.present)
       continue;

@@ -1,5 +1,5 @@
 // The gesture tracker's acceptance figures on the simulator (not run by the tests):
-//   ./cell env rosrun gesture_tracking gesture_eval [accuracy] [commands] [commands-aside M] [passers-by HOURS [SEED]] [bench]
+//   ./cell env rosrun gesture_tracking gesture_eval [accuracy] [commands] [commands-aside M] [passers-by HOURS [SEED]] [frozen HOURS SEED T] [bench]
 // accuracy: per joint, mean error and fraction within 10 cm over the stature x distance x
 //   standing/seated grid; raised hands and elbows; hand-state confusion by distance.
 // commands: precision and recall per command, wrong commands, latency on the scripted sequences.
@@ -208,7 +208,7 @@ int main(int argc, char** argv)
     }
     else
     {
-      std::fprintf(stderr, "usage: gesture_eval [accuracy] [commands] [commands-aside M] [passers-by HOURS [SEED]] [bench]\n");
+      std::fprintf(stderr, "usage: gesture_eval [accuracy] [commands] [commands-aside M] [passers-by HOURS [SEED]] [frozen HOURS SEED T] [bench]\n");
       return 2;
     }
   }
