@@ -58,6 +58,7 @@ void DiscontinuityConfig::validate() const
   requireRange(max_rate_mps, 0.1, 100.0, "discontinuity.max_rate_mps");
   requireRange(tolerance_m, 0.0, 2.0, "discontinuity.tolerance_m");
   requireRange(hold_s, 0.0, 60.0, "discontinuity.hold_s");
+  requireRange(occlusion_margin_m, 0.05, 2.0, "discontinuity.occlusion_margin_m");
 }
 
 namespace
@@ -77,8 +78,10 @@ void DiscontinuityDetector::reset()
   reason_.clear();
 }
 
-bool DiscontinuityDetector::update(double stamp_s, double distance_m)
+bool DiscontinuityDetector::update(double stamp_s, double distance_m, double occlusion_depth_m)
 {
+  if (!std::isfinite(occlusion_depth_m) || !std::isfinite(distance_m))
+    occlusion_depth_m = 0.0;
   const double d = std::isfinite(distance_m) ? std::min(distance_m, rho_m_) : rho_m_;
   // A camera's frame result is stamped with the frame and may arrive after results for newer
   // joint states: small reorderings are normal. Only a large step back (a looping bag) restarts.
@@ -88,7 +91,12 @@ bool DiscontinuityDetector::update(double stamp_s, double distance_m)
   {
     const double dt = std::abs(stamp_s - last_stamp_s_);
     const double jump = std::abs(d - last_distance_m_);
-    if (jump > config_.max_rate_mps * dt + config_.tolerance_m)
+    // Into an occlusion (the new sample's obstacle in front) or out of one (the last sample's).
+    const bool occlusion = (d < last_distance_m_ && occlusion_depth_m >= config_.occlusion_margin_m) ||
+                           (d > last_distance_m_ && last_occlusion_depth_m_ >= config_.occlusion_margin_m);
+    if (jump > config_.max_rate_mps * dt + config_.tolerance_m && occlusion)
+      ++occlusion_jumps_;
+    else if (jump > config_.max_rate_mps * dt + config_.tolerance_m)
     {
       last_jump_s_ = stamp_s;
       reason_ = "distance jumped " + fmt(jump) + " m (from " + fmt(last_distance_m_) + " to " + fmt(d) + ") in " + fmt(dt) +
@@ -98,6 +106,7 @@ bool DiscontinuityDetector::update(double stamp_s, double distance_m)
   last_stamp_s_ = has_last_ ? std::max(stamp_s, last_stamp_s_) : stamp_s;
   has_last_ = true;
   last_distance_m_ = d;
+  last_occlusion_depth_m_ = occlusion_depth_m;
   return flagged(stamp_s);
 }
 
@@ -133,7 +142,7 @@ void DistanceFusion::onSample(std::size_t camera, const CameraSample& sample)
   c.has_sample = true;
   c.sample = sample;
   if (sample.valid)
-    c.discontinuity.update(sample.stamp_s, sample.distance_m);
+    c.discontinuity.update(sample.stamp_s, sample.distance_m, sample.occlusion_depth_m);
 }
 
 void DistanceFusion::onHealth(std::size_t camera, bool ok, const std::string& reason, double arrival_steady_s)

@@ -166,6 +166,51 @@ TEST(DiscontinuityDetector, EnteringTheRegionAtItsBoundaryIsNoJump)
   EXPECT_FALSE(d.update(-1.0, 0.05)) << "time going backwards restarts";
 }
 
+TEST(DiscontinuityDetector, ThePersonSteppingBetweenCameraAndRobotIsTheOcclusionRuleNotAFault)
+{
+  // A person walks into the camera's view of the robot: the closest obstacle point jumps from
+  // their body's edge (0.45 m from the robot) onto the robot's side of their shadow (0.30 m),
+  // 0.6 m behind their surface as the camera sees it. Results 4 ms apart (joint states at 250 Hz):
+  // 0.15 m in 4 ms > 4 m/s * 4 ms + 0.1 m.
+  DiscontinuityDetector d(DiscontinuityConfig(), 0.5);
+  EXPECT_FALSE(d.update(1.000, 0.45));
+  EXPECT_FALSE(d.update(1.004, 0.30, 0.6)) << "into the occlusion";
+  EXPECT_FALSE(d.update(1.008, 0.29, 0.6));
+  EXPECT_FALSE(d.update(1.012, 0.45)) << "out of it";
+  EXPECT_EQ(d.occlusionJumps(), 2u);
+  // The same drop with the obstacle point taken only 5 cm behind the measured surface: a
+  // mis-filtered robot surface (a moved camera), flagged.
+  EXPECT_FALSE(d.update(1.016, 0.45));
+  EXPECT_TRUE(d.update(1.020, 0.30, 0.05));
+  d.reset();
+  // An occluded sample does not excuse a jump the other way: down from an occluded 0.45 to a
+  // 0.30 that is not occluded, or up into an occluded sample from one that was not.
+  EXPECT_FALSE(d.update(2.000, 0.45, 0.6));
+  EXPECT_TRUE(d.update(2.004, 0.30));
+  d.reset();
+  EXPECT_FALSE(d.update(3.000, 0.10));
+  EXPECT_TRUE(d.update(3.004, 0.30, 0.6));
+  EXPECT_EQ(d.occlusionJumps(), 2u);
+}
+
+TEST(DistanceFusion, OcclusionDepthOfASampleReachesItsCamerasDetector)
+{
+  DistanceFusion f(twoCameras());
+  f.onHealth(0, true, "", 0.0);
+  f.onHealth(1, true, "", 0.0);
+  f.onSample(0, sample(1.0, 0.45, 0.0));
+  f.onSample(1, sample(1.0, INFINITY, 0.0));
+  CameraSample s = sample(1.004, 0.30, 0.0);
+  s.occlusion_depth_m = 0.6;
+  f.onSample(0, s);
+  EXPECT_FALSE(f.fuse(0.0).discontinuity);
+  EXPECT_EQ(f.occlusionJumps(0), 1u);
+  EXPECT_EQ(f.occlusionJumps(1), 0u);
+  DiscontinuityConfig bad;
+  bad.occlusion_margin_m = 0.0;
+  EXPECT_THROW(bad.validate(), std::invalid_argument);
+}
+
 TEST(DiscontinuityDetector, FrameResultsArrivingAfterNewerJointStatesStillCount)
 {
   // Joint-state results at 3.000 and 3.005 s (nothing within rho), then the frame of 3.001 s,

@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 #include <cstddef>
+#include <cstdint>
 #include <limits>
 #include <string>
 #include <vector>
@@ -40,6 +41,13 @@ struct DiscontinuityConfig
   double max_rate_mps = 4.0;   ///< person (2 m/s hand) plus robot TCP, upper bound
   double tolerance_m = 0.1;    ///< noise, padding and silhouette changes between frames
   double hold_s = 1.0;         ///< the flag stays up this long after the last jump (data time)
+  /// The occlusion rule at work is no fault: a person stepping between the camera and the robot
+  /// makes the distance drop at once (the robot behind them counts as touching their shadow), and
+  /// rise at once when they step out. A jump into (or out of) a sample whose closest obstacle
+  /// stands at least this far in front of where the rule took it is therefore not flagged. A
+  /// moved camera's mis-filtered robot surface lies on the robot (a few cm in front at most), so
+  /// its jumps still are.
+  double occlusion_margin_m = 0.2;
   void validate() const;
 };
 
@@ -47,8 +55,12 @@ class DiscontinuityDetector
 {
 public:
   DiscontinuityDetector(const DiscontinuityConfig& config, double rho_m);
-  /// One sample (data stamp, distance or +inf). Returns whether a discontinuity is flagged now.
-  bool update(double stamp_s, double distance_m);
+  /// One sample (data stamp, distance or +inf, and how far behind the measured obstacle the
+  /// occlusion rule took its closest point: 0 when it did not). Returns whether a discontinuity is
+  /// flagged now.
+  bool update(double stamp_s, double distance_m, double occlusion_depth_m = 0.0);
+  /// Jumps explained by the occlusion rule so far (not flagged).
+  std::uint64_t occlusionJumps() const { return occlusion_jumps_; }
   bool flagged(double stamp_s) const { return last_jump_s_ >= 0.0 && stamp_s - last_jump_s_ <= config_.hold_s; }
   const std::string& reason() const { return reason_; }
   void reset();
@@ -57,7 +69,8 @@ private:
   DiscontinuityConfig config_;
   double rho_m_;
   bool has_last_ = false;
-  double last_stamp_s_ = 0.0, last_distance_m_ = 0.0, last_jump_s_ = -1.0;
+  double last_stamp_s_ = 0.0, last_distance_m_ = 0.0, last_jump_s_ = -1.0, last_occlusion_depth_m_ = 0.0;
+  std::uint64_t occlusion_jumps_ = 0;
   std::string reason_;
 };
 
@@ -72,6 +85,7 @@ struct CameraSample
   double distance_m = std::numeric_limits<double>::infinity();
   Eigen::Vector3d robot_point = Eigen::Vector3d::Zero(), obstacle_point = Eigen::Vector3d::Zero();
   std::string robot_link;
+  double occlusion_depth_m = 0.0;  ///< closest point taken this far behind the measured obstacle (0: not occluded)
 };
 
 struct FusionConfig
@@ -121,6 +135,8 @@ public:
   FusedResult fuse(double steady_now_s) const;
   const FusionConfig& config() const { return config_; }
   const CameraSample& latest(std::size_t camera) const { return cameras_.at(camera).sample; }
+  /// A camera's distance jumps the occlusion rule explained (not flagged).
+  std::uint64_t occlusionJumps(std::size_t camera) const { return cameras_.at(camera).discontinuity.occlusionJumps(); }
   double tcpSpeedMps() const { return tcp_speed_mps_; }
 
 private:

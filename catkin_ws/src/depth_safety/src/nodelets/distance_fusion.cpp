@@ -102,6 +102,7 @@ private:
     pnh.param("discontinuity/max_rate_mps", c.discontinuity.max_rate_mps, c.discontinuity.max_rate_mps);
     pnh.param("discontinuity/tolerance_m", c.discontinuity.tolerance_m, c.discontinuity.tolerance_m);
     pnh.param("discontinuity/hold_s", c.discontinuity.hold_s, c.discontinuity.hold_s);
+    pnh.param("discontinuity/occlusion_margin_m", c.discontinuity.occlusion_margin_m, c.discontinuity.occlusion_margin_m);
     double min_rate = 50.0, marker_rate = 10.0, max_future = 0.1, max_back = 0.2;
     pnh.param("min_rate_hz_fused", min_rate, min_rate);
     pnh.param("marker_rate_hz", marker_rate, marker_rate);
@@ -242,6 +243,9 @@ private:
       s.robot_point = fromMsg(m->robot_point);
       s.obstacle_point = fromMsg(m->obstacle_point);
       s.robot_link = m->robot_link;
+      // How far behind the measured obstacle the occlusion rule took the closest point.
+      if (m->occluded)
+        s.occlusion_depth_m = (fromMsg(m->occluded_point_camera) - fromMsg(m->obstacle_point_camera)).norm();
       fusion_->onSample(camera, s);
       frame_stamps_.resize(fusion_->config().cameras.size());
       frame_stamps_[camera] = m->frame_stamp;
@@ -481,6 +485,8 @@ private:
     stat.add("alpha", last_.alpha);
     stat.add("d_min_m", last_.d_min_m);
     stat.add("protective_distance_m", last_.protective_distance_m);
+    for (std::size_t i = 0; i < fusion_->config().cameras.size(); ++i)
+      stat.add(fusion_->config().cameras[i] + ": jumps explained by occlusion", fusion_->occlusionJumps(i));
     stat.add("telegrams (" + telegram_.topic() + ")", telegram_.status());
     addInputFaults(stat, faults_);
     const std::vector<std::string> recent = faults_.recent(steadyNow(), kRecentFaultS);
