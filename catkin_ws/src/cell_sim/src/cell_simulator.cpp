@@ -452,6 +452,7 @@ CellSimulator::MotionStart CellSimulator::motionStart() const
   m.tool = mounted_tool_;
   m.moving = controller_->state().tcp_speed_mm_s > 0.0;
   m.tool_change_running = program_status_.state == ProgramStatus::State::ChangingTool;
+  m.aborts = aborts_;
   return m;
 }
 
@@ -547,7 +548,9 @@ bool CellSimulator::startPrepared(std::uint32_t id, const std::string& name, Pre
 {
   std::string reason;
   const MotionStart now = motionStart();
-  if (now.tool_change_running)
+  if (now.aborts != motion.start.aborts)
+    reason = "aborted while it was being built";  // the stop came after the command: it never starts
+  else if (now.tool_change_running)
     reason = "a tool change runs";
   else if (now.moving)
     reason = "the robot is moving";
@@ -581,6 +584,8 @@ bool CellSimulator::startPrepared(std::uint32_t id, const std::string& name, Pre
   program_status_.state = motion.tool_change ? ProgramStatus::State::ChangingTool : ProgramStatus::State::Running;
   program_status_.process = motion.tool_change ? "" : process;
   program_status_.parameters = parameters;
+  if (held_)
+    holdProgram(true);  // the program stop came while it was being built: it starts held
   return true;
 }
 
@@ -617,6 +622,7 @@ bool CellSimulator::changeTool(std::uint32_t id, const std::string& tool, std::s
 
 void CellSimulator::holdProgram(bool hold)
 {
+  held_ = hold;
   controller_->setHold(hold);
   if (hold && program_status_.state == ProgramStatus::State::Running)
     program_status_.state = ProgramStatus::State::Held;
@@ -627,6 +633,8 @@ void CellSimulator::holdProgram(bool hold)
 void CellSimulator::abortProgram(std::uint32_t id, const std::string& why)
 {
   controller_->setHold(true);
+  held_ = false;  // the next program runs (after its own command)
+  ++aborts_;
   tool_change_.clear();
   mount_after_current_.reset();
   program_status_.state = ProgramStatus::State::Failed;

@@ -63,6 +63,17 @@ bool stepUntil(CellSimulator& sim, F done)
   return false;
 }
 
+// A straight line of `dy_m` along y from where the TCP is, at 100 mm/s.
+ProgramWaypoint lineAlongY(const CellSimulator& sim, double dy_m)
+{
+  ProgramWaypoint w;
+  w.motion = ProgramWaypoint::Motion::Linear;
+  w.tcp_in_cell = sim.tcpInCell();
+  w.tcp_in_cell.translation().y() += dy_m;
+  w.tcp_speed_mm_s = 100.0;
+  return w;
+}
+
 }  // namespace
 
 TEST(ProgramInterface, ALoadedLineEndsAtItsTarget)
@@ -105,11 +116,7 @@ TEST(ProgramInterface, AHeldProgramStandsAndGoesOnWhenReleased)
   CellSimulator sim(cell(), sensors(), scenario("spindle", "", 30.0), withoutSafety());
   noCameras(sim);
   ASSERT_TRUE(stepUntil(sim, [&] { return sim.programStatus().state == ProgramStatus::State::Ended; }));
-  ProgramWaypoint w;
-  w.motion = ProgramWaypoint::Motion::Linear;
-  w.tcp_in_cell = sim.tcpInCell();
-  w.tcp_in_cell.translation().y() += 0.2;
-  w.tcp_speed_mm_s = 100.0;
+  const ProgramWaypoint w = lineAlongY(sim, 0.2);
   std::string why;
   ASSERT_TRUE(sim.loadProgram(1, "line", { w }, "", {}, &why)) << why;
   ASSERT_TRUE(stepUntil(sim, [&] { return sim.programStatus().progress > 0.3; }));
@@ -122,6 +129,36 @@ TEST(ProgramInterface, AHeldProgramStandsAndGoesOnWhenReleased)
   EXPECT_DOUBLE_EQ(sim.programStatus().progress, held_at);
   sim.holdProgram(false);
   ASSERT_TRUE(stepUntil(sim, [&] { return sim.programStatus().state == ProgramStatus::State::Ended; }));
+}
+
+TEST(ProgramInterface, AProgramBuiltAcrossAnAbortNeverStartsAndOneAcrossAHoldStartsHeld)
+{
+  // The session's intervention: the QA program is being built (on another thread) when the abort
+  // comes. Built from the robot's start before the abort, it must not move the robot after it.
+  CellSimulator sim(cell(), sensors(), scenario("spindle", "", 30.0), withoutSafety());
+  noCameras(sim);
+  ASSERT_TRUE(stepUntil(sim, [&] { return sim.programStatus().state == ProgramStatus::State::Ended; }));
+  const ProgramWaypoint w = lineAlongY(sim, 0.2);
+  CellSimulator::PreparedMotion built = sim.prepareProgram(sim.motionStart(), { w });
+  sim.abortProgram(2, "by the test");
+  std::string why;
+  EXPECT_FALSE(sim.startPrepared(1, "line", built, "", {}, &why));
+  EXPECT_EQ(why, "aborted while it was being built");
+  for (int i = 0; i < 100; ++i)
+    sim.step();
+  EXPECT_EQ(sim.controller().state().tcp_speed_mm_s, 0.0);
+  EXPECT_EQ(sim.programStatus().id, 2u) << "the abort's status stands";
+  // Built after the abort: it starts. Built across a program stop: it starts held.
+  sim.holdProgram(true);
+  built = sim.prepareProgram(sim.motionStart(), { w });
+  ASSERT_TRUE(sim.startPrepared(3, "line", built, "", {}, &why)) << why;
+  for (int i = 0; i < 100; ++i)
+    sim.step();
+  EXPECT_EQ(sim.programStatus().state, ProgramStatus::State::Held);
+  EXPECT_EQ(sim.controller().state().tcp_speed_mm_s, 0.0);
+  sim.holdProgram(false);
+  ASSERT_TRUE(stepUntil(sim, [&] { return sim.programStatus().state == ProgramStatus::State::Ended; }));
+  EXPECT_NEAR((sim.tcpInCell().translation() - w.tcp_in_cell.translation()).norm(), 0.0, 1e-3);
 }
 
 TEST(ProgramInterface, AToolChangeGoesThroughBothSlots)

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <cstdint>
 #include <deque>
 #include <map>
 #include <memory>
@@ -215,6 +216,7 @@ public:
     std::string tool;
     bool moving = false;
     bool tool_change_running = false;
+    std::uint64_t aborts = 0;  ///< abortProgram() calls so far: a motion built before an abort never starts
   };
   MotionStart motionStart() const;
   /// A program or a tool change built ahead: the inverse kinematics of every waypoint and sample
@@ -346,6 +348,8 @@ private:
   /// The pieces of a tool change still to run, and what to mount at the end of the current one.
   std::deque<std::pair<std::shared_ptr<const RobotProgram>, std::optional<std::string>>> tool_change_;
   std::optional<std::string> mount_after_current_;
+  std::uint64_t aborts_ = 0;  // abortProgram() calls
+  bool held_ = false;         // holdProgram(true) in force: a motion started meanwhile starts held
 };
 
 }  // namespace cell_sim
