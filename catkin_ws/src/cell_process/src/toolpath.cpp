@@ -1,5 +1,6 @@
 #include "cell_process/toolpath.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -64,10 +65,13 @@ ConvertedProgram programFromMoves(const std::vector<rapid::CellMove>& moves, dou
     {
       ProgramPoint via = p;
       via.tcp_in_cell = *m.via_in_world;
-      via.zone_m = 0.0;
+      // The circle point is passed, never stopped at: its corner is blended within the sagitta
+      // (towards the arc), or 1 mm when there is no line before it.
+      via.zone_m = 0.001;
       if (previous)
       {
         const double s = sagitta(*previous, m.via_in_world->translation(), m.tcp_in_world.translation());
+        via.zone_m = std::max(via.zone_m, s);
         out.notes.push_back("line " + std::to_string(m.line) + ": MoveC as two lines through its circle point (" +
                             std::to_string(s * 1000.0).substr(0, 5) + " mm from the arc at most)");
       }

@@ -48,6 +48,7 @@ TEST(ProgramFromMoves, MoveCIsTwoLinesThroughItsCirclePointAndSaysHowFarFromTheA
   ASSERT_EQ(p.points.size(), 3u);
   EXPECT_NEAR((p.points[1].tcp_in_cell.translation() - Eigen::Vector3d(0.1, 0.1, 1.0)).norm(), 0.0, 1e-12);
   EXPECT_TRUE(p.points[1].linear && p.points[2].linear);
+  EXPECT_NEAR(p.points[1].zone_m, 0.0293, 1e-4) << "the circle point is blended within the sagitta, not a stop";
   ASSERT_EQ(p.notes.size(), 1u);
   // Each chord spans 90 deg of a 0.1 m circle: sagitta r (1 - cos 45 deg) = 29.3 mm.
   EXPECT_NE(p.notes[0].find("29.2"), std::string::npos) << p.notes[0];

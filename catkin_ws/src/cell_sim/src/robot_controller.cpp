@@ -24,6 +24,8 @@ void requirePositive(double value, const char* name)
 
 // Distance (m) covered while the speed (mm/s) ramps from v0 towards `target` at `rate` (mm/s^2)
 // for `dt` seconds; updates v0.
+constexpr double kCreepToStop_mm_s = 1.0;  // the last fraction of a millimetre to a stop point
+
 double ramp(double& v, double target, double rate, double dt)
 {
   const double change = std::abs(target - v);
@@ -264,11 +266,25 @@ const ControllerState& RobotController::step(double now_s)
     const double dt = until - state_.time_s;
     if (dt > 0.0 && state_.mode != ControllerState::Mode::ProgramEnd)
     {
-      const double target = targetSpeed();
+      double target = targetSpeed();
+      // A stop point ahead (a fine waypoint): brake at the controller's deceleration so as to come
+      // to rest on it, from one interval early (the distance left after this interval at the
+      // current speed), then creep the last fraction of a millimetre.
+      const double to_stop_m = program_->distanceToStop(state_.path);
+      if (std::isfinite(to_stop_m))
+      {
+        const double brake_m = std::max(0.0, to_stop_m - state_.tcp_speed_mm_s / 1000.0 * dt);
+        target = std::min(target, std::max(std::sqrt(2.0 * timing_.deceleration_mm_s2 * 1000.0 * brake_m), kCreepToStop_mm_s));
+      }
       const double rate = emergency_latched_ ? timing_.emergency_deceleration_mm_s2
                           : target < state_.tcp_speed_mm_s ? timing_.deceleration_mm_s2
                                                            : timing_.acceleration_mm_s2;
-      const double distance = ramp(state_.tcp_speed_mm_s, target, rate, dt);
+      double distance = ramp(state_.tcp_speed_mm_s, target, rate, dt);
+      if (std::isfinite(to_stop_m) && distance >= to_stop_m)
+      {
+        distance = to_stop_m;  // on the stop point, at rest
+        state_.tcp_speed_mm_s = 0.0;
+      }
       bool ended = false;
       state_.path = program_->advance(state_.path, distance, &ended);
       if (ended)

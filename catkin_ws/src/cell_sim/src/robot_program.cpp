@@ -43,38 +43,93 @@ RobotProgram::RobotProgram(const cell_model::CellModel& model, const std::string
     throw ProgramError("a program needs at least two waypoints");
 
   std::vector<double> seed(robotAxisNames().size(), 0.0);
+  std::vector<std::vector<double>> given_axes;
+  std::vector<Eigen::Isometry3d> given_poses;
   for (std::size_t i = 0; i < waypoints.size(); ++i)
   {
     const auto& wp = waypoints[i];
     if (i > 0 && !(wp.tcp_speed_mm_s > 0.0 && std::isfinite(wp.tcp_speed_mm_s)))
       throw ProgramError(waypointName(i) + ": tcp_speed_mm_s must be positive");
+    if (wp.zone_m && !(*wp.zone_m >= 0.0 && *wp.zone_m <= 1.0))
+      throw ProgramError(waypointName(i) + ": zone_m must be in [0, 1] m");
     std::vector<double> axes = wp.axes;
     if (axes.empty())
       axes = inverseKinematics(wp.tcp_in_cell, wp.track_m, seed, waypointName(i));
     if (axes.size() != robotAxisNames().size())
       throw ProgramError(waypointName(i) + ": needs 7 axis values (track_joint, joint_1..joint_6)");
     checkLimits(axes, waypointName(i));
-    waypoint_axes_.push_back(axes);
+    given_axes.push_back(axes);
+    given_poses.push_back(tcpPose(axes));
     seed = axes;
   }
 
-  const std::size_t count = loop_ ? waypoints.size() : waypoints.size() - 1;
+  // Blended corners: a corner between two straight lines with a zone becomes the end of the
+  // first line r before it, a blend (a quadratic Bezier curve with the corner as its control
+  // point, tangent to both lines) and the second line from r after it; r is the zone, at most
+  // half of either line, so that neighbouring blends never overlap.
+  struct PathWaypoint
+  {
+    ProgramWaypoint wp;
+    std::vector<double> axes;
+    std::optional<Eigen::Vector3d> control;  // set: the segment ending here is a blend
+    std::size_t source;
+  };
+  std::vector<PathWaypoint> path;
+  for (std::size_t j = 0; j < waypoints.size(); ++j)
+  {
+    const ProgramWaypoint& wp = waypoints[j];
+    double r = 0.0;
+    if (j > 0 && j + 1 < waypoints.size() && wp.zone_m && *wp.zone_m > 0.0 && wp.motion == ProgramWaypoint::Motion::Linear &&
+        waypoints[j + 1].motion == ProgramWaypoint::Motion::Linear)
+    {
+      const double la = (given_poses[j].translation() - given_poses[j - 1].translation()).norm();
+      const double lb = (given_poses[j + 1].translation() - given_poses[j].translation()).norm();
+      r = std::min({ *wp.zone_m, 0.5 * la, 0.5 * lb });
+      if (r >= kMinBlendRadius)
+      {
+        auto along = [&](std::size_t from, std::size_t to, double f) {
+          const Eigen::Quaterniond qa(given_poses[from].linear()), qb(given_poses[to].linear());
+          Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+          pose.translation() = given_poses[from].translation() + f * (given_poses[to].translation() - given_poses[from].translation());
+          pose.linear() = qa.slerp(f, qb).toRotationMatrix();
+          const double track = given_axes[from][0] + f * (given_axes[to][0] - given_axes[from][0]);
+          return inverseKinematics(pose, track, given_axes[from], "the blend at " + waypointName(j));
+        };
+        PathWaypoint in{ wp, along(j - 1, j, 1.0 - r / la), std::nullopt, j };
+        in.wp.zone_m.reset();
+        PathWaypoint out{ wp, along(j, j + 1, r / lb), given_poses[j].translation(), j };
+        out.wp.zone_m.reset();
+        out.wp.tcp_speed_mm_s = std::min(wp.tcp_speed_mm_s, waypoints[j + 1].tcp_speed_mm_s);
+        checkLimits(in.axes, "the blend at " + waypointName(j));
+        checkLimits(out.axes, "the blend at " + waypointName(j));
+        path.push_back(std::move(in));
+        path.push_back(std::move(out));
+        continue;
+      }
+    }
+    path.push_back({ wp, given_axes[j], std::nullopt, j });
+  }
+  for (const auto& p : path)
+    waypoint_axes_.push_back(p.axes);
+
+  const std::size_t count = loop_ ? path.size() : path.size() - 1;
   double distance = 0.0;
   for (std::size_t i = 0; i < count; ++i)
   {
-    const std::size_t j = (i + 1) % waypoints.size();
+    const std::size_t j = (i + 1) % path.size();
     const auto& a = waypoint_axes_[i];
     const auto& b = waypoint_axes_[j];
-    const std::string what = "the move to " + waypointName(j);
+    const std::string what = "the move to " + waypointName(path[j].source);
     Segment seg;
     seg.start_distance_m = distance;
+    seg.blend = path[j].control.has_value();
     const Eigen::Isometry3d pose_a = tcpPose(a), pose_b = tcpPose(b);
     const Eigen::Quaterniond qa(pose_a.linear()), qb(pose_b.linear());
     for (int k = 0; k <= kSamplesPerSegment; ++k)
     {
       const double s = static_cast<double>(k) / kSamplesPerSegment;
       std::vector<double> q(a.size());
-      if (waypoints[j].motion == ProgramWaypoint::Motion::Joint || k == 0 || k == kSamplesPerSegment)
+      if (path[j].wp.motion == ProgramWaypoint::Motion::Joint || k == 0 || k == kSamplesPerSegment)
       {
         for (std::size_t n = 0; n < q.size(); ++n)
           q[n] = a[n] + s * (b[n] - a[n]);
@@ -82,7 +137,11 @@ RobotProgram::RobotProgram(const cell_model::CellModel& model, const std::string
       else
       {
         Eigen::Isometry3d target = Eigen::Isometry3d::Identity();
-        target.translation() = pose_a.translation() + s * (pose_b.translation() - pose_a.translation());
+        if (seg.blend)
+          target.translation() = (1.0 - s) * (1.0 - s) * pose_a.translation() + 2.0 * (1.0 - s) * s * *path[j].control +
+                                 s * s * pose_b.translation();
+        else
+          target.translation() = pose_a.translation() + s * (pose_b.translation() - pose_a.translation());
         target.linear() = qa.slerp(s, qb).toRotationMatrix();
         q = inverseKinematics(target, a[0] + s * (b[0] - a[0]), seg.axes.back(), what);
         for (std::size_t n = 1; n < q.size(); ++n)
@@ -101,12 +160,12 @@ RobotProgram::RobotProgram(const cell_model::CellModel& model, const std::string
       seg.arc.push_back(seg.arc.back() + (p - previous).norm());
       previous = p;
     }
-    if (seg.arc.back() < kMinSegmentLength)  // a reorientation: give it a nominal length
+    if (seg.arc.back() < kMinSegmentLength && !seg.blend)  // a reorientation: give it a nominal length
       for (int k = 0; k <= kSamplesPerSegment; ++k)
         seg.arc[k] = kMinSegmentLength * k / kSamplesPerSegment;
     seg.length_m = seg.arc.back();
     // Cap the speed so that no axis exceeds its limit anywhere along the segment.
-    double speed_m_s = waypoints[j].tcp_speed_mm_s / 1000.0;
+    double speed_m_s = path[j].wp.tcp_speed_mm_s / 1000.0;
     for (int k = 1; k <= kSamplesPerSegment; ++k)
     {
       const double ds = seg.arc[k] - seg.arc[k - 1];
@@ -120,7 +179,31 @@ RobotProgram::RobotProgram(const cell_model::CellModel& model, const std::string
     seg.speed_mm_s = speed_m_s * 1000.0;
     distance += seg.length_m;
     segments_.push_back(std::move(seg));
+    // A fine waypoint is a stop point; so is the end of a program with zones.
+    const auto& zone = path[j].wp.zone_m;
+    stop_at_end_.push_back(zone && (*zone <= 0.0 || (!loop_ && j + 1 == path.size())));
   }
+}
+
+double RobotProgram::distanceToStop(const PathPoint& from) const
+{
+  std::size_t segment = std::min(from.segment, segments_.size() - 1);
+  double remaining = (1.0 - std::clamp(from.fraction, 0.0, 1.0)) * segments_[segment].length_m;
+  double ahead = 0.0;
+  for (std::size_t k = 0; k <= segments_.size(); ++k)
+  {
+    if (stop_at_end_[segment] && !(k == 0 && remaining < kStopReached_m))
+      return ahead + remaining;
+    ahead += remaining;
+    if (++segment == segments_.size())
+    {
+      if (!loop_)
+        return std::numeric_limits<double>::infinity();
+      segment = 0;
+    }
+    remaining = segments_[segment].length_m;
+  }
+  return std::numeric_limits<double>::infinity();
 }
 
 void RobotProgram::checkLimits(const std::vector<double>& axes, const std::string& what) const

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <optional>
+#include <algorithm>
 
 #include "cell_model/resource_path.h"
 #include "cell_sim/robot_controller.h"
@@ -281,6 +283,100 @@ TEST(RobotProgram, CartesianWaypointsAndStraightLines)
     const double u = (p - p_start).dot(line) / line.squaredNorm();
     EXPECT_LT((p_start + u * line - p).norm(), 1e-3) << "fraction " << f;
   }
+}
+
+namespace
+{
+
+// An L of two straight TCP lines, 0.15 m along x then 0.15 m along y, tool pointing down, with
+// `zone` at the corner; run at 100 mm/s. Returns the closest the TCP came to the corner and the
+// lowest TCP speed within 2 cm of it.
+struct CornerRun
+{
+  double closest_m = std::numeric_limits<double>::infinity();
+  double slowest_mm_s = std::numeric_limits<double>::infinity();
+  double max_turn_deg_per_mm = 0.0;  // direction change of the path per mm travelled
+  double max_deceleration_mm_s2 = 0.0;
+  std::size_t segments = 0;
+  bool blend = false;
+};
+
+CornerRun runCorner(std::optional<double> zone)
+{
+  const auto start = joints({ 0.0, 0.0, 0.4, -0.3, 0.0, 1.3, 0.0 });
+  RobotProgram probe(cell(), "tool_mount", Eigen::Isometry3d::Identity(), { start, joints({ 0.0, 0.1, 0.4, -0.3, 0.0, 1.3, 0.0 }) }, false);
+  const Eigen::Vector3d p0 = probe.tcpPosition(start.axes);
+  const auto poses = cell().linkPoses({ { "track_joint", 0.0 }, { "joint_1", 0.0 }, { "joint_2", 0.4 }, { "joint_3", -0.3 },
+                                        { "joint_4", 0.0 }, { "joint_5", 1.3 }, { "joint_6", 0.0 } }, true);
+  auto line = [&](const Eigen::Vector3d& to, std::optional<double> z) {
+    ProgramWaypoint w;
+    w.motion = ProgramWaypoint::Motion::Linear;
+    w.tcp_speed_mm_s = 100.0;
+    w.tcp_in_cell.linear() = poses.at("tool_mount").linear();
+    w.tcp_in_cell.translation() = to;
+    w.zone_m = z;
+    return w;
+  };
+  const Eigen::Vector3d corner = p0 + Eigen::Vector3d(0.15, 0.0, 0.0);
+  const Eigen::Vector3d end = corner + Eigen::Vector3d(0.0, 0.15, 0.0);
+  auto program = std::make_shared<RobotProgram>(cell(), "tool_mount", Eigen::Isometry3d::Identity(),
+                                                std::vector<ProgramWaypoint>{ start, line(corner, zone), line(end, zone ? std::optional<double>(0.0) : std::nullopt) },
+                                                false);
+  CornerRun r;
+  r.segments = program->segmentCount();
+  for (std::size_t i = 0; i < r.segments; ++i)
+    r.blend = r.blend || program->isBlend(i);
+  RobotController c(program, ControllerTiming());
+  Eigen::Vector3d last = c.state().path.tcp, last_dir = Eigen::Vector3d::Zero();
+  double since_dir_m = 0.0, last_speed = 0.0;
+  runUntil(c, [&](const ControllerState& s) {
+    const Eigen::Vector3d p = s.path.tcp;
+    if (s.mode != ControllerState::Mode::ProgramEnd)
+      r.max_deceleration_mm_s2 = std::max(r.max_deceleration_mm_s2, (last_speed - s.tcp_speed_mm_s) / kDt);
+    last_speed = s.tcp_speed_mm_s;
+    r.closest_m = std::min(r.closest_m, (p - corner).norm());
+    if ((p - corner).norm() < 0.02)
+      r.slowest_mm_s = std::min(r.slowest_mm_s, s.tcp_speed_mm_s);
+    since_dir_m += (p - last).norm();
+    if (since_dir_m >= 0.001)  // the direction over each millimetre
+    {
+      const Eigen::Vector3d dir = (p - last).normalized();
+      if (last_dir.squaredNorm() > 0.0)
+        r.max_turn_deg_per_mm = std::max(r.max_turn_deg_per_mm, std::acos(std::clamp(dir.dot(last_dir), -1.0, 1.0)) * 180.0 / M_PI /
+                                                                    (since_dir_m * 1000.0));
+      last_dir = dir;
+      last = p;
+      since_dir_m = 0.0;
+    }
+    return s.mode == ControllerState::Mode::ProgramEnd;
+  }, 30.0);
+  return r;
+}
+
+}  // namespace
+
+TEST(RobotProgram, ZonesBlendCornersFinePointsStopAndUnsetRunsThrough)
+{
+  // z20: the corner is cut by a quadratic blend from 20 mm before to 20 mm after it; at a right
+  // angle its middle passes r * sqrt(2) / 4 = 7.07 mm from the corner, at speed, turning smoothly.
+  const CornerRun blended = runCorner(0.020);
+  EXPECT_TRUE(blended.blend);
+  EXPECT_EQ(blended.segments, 3u) << "start -> corner - r, the blend, corner + r -> end";
+  EXPECT_NEAR(blended.closest_m, 0.020 * std::sqrt(2.0) / 4.0, 0.0005);
+  EXPECT_GT(blended.slowest_mm_s, 90.0) << "a blended corner keeps the speed";
+  EXPECT_LT(blended.max_turn_deg_per_mm, 6.0) << "no kink: at most the blend apex curvature sqrt(2) / r (4.05 deg/mm)";
+  // fine: through the corner, at rest on it.
+  const CornerRun fine = runCorner(0.0);
+  EXPECT_FALSE(fine.blend);
+  EXPECT_LT(fine.closest_m, 1e-4);
+  EXPECT_LT(fine.slowest_mm_s, 1.5) << "a fine point is a stop";
+  EXPECT_LE(fine.max_deceleration_mm_s2, ControllerTiming().deceleration_mm_s2 * 1.01 + 1.0 / kDt)
+      << "braking for it at the controller's deceleration (one creep step of 1 mm/s at most more), never at once";
+  // No zone (a scenario's waypoint): through the corner at speed, a kink.
+  const CornerRun through = runCorner(std::nullopt);
+  EXPECT_LT(through.closest_m, 1e-3);
+  EXPECT_GT(through.slowest_mm_s, 90.0);
+  EXPECT_GT(through.max_turn_deg_per_mm, 30.0) << "a kink: 90 degrees within two millimetres";
 }
 
 TEST(RobotProgram, CapsSpeedsToAxisLimitsAndRejectsBadWaypoints)

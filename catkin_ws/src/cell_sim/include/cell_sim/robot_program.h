@@ -3,6 +3,8 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <limits>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -30,6 +32,12 @@ struct ProgramWaypoint
   double track_m = 0.0;
   /// Nominal TCP speed of the move that ends at this waypoint, mm/s (ignored for the first one).
   double tcp_speed_mm_s = 100.0;
+  /// The RAPID zone of the move that ends here, m. Unset: the path runs through the waypoint at
+  /// speed (scenario programs). 0 (fine): a stop point, the TCP comes to rest on it. > 0: a
+  /// corner between two straight TCP lines is blended within this radius (at most half of either
+  /// line); elsewhere (a joint move) the path runs through the waypoint. The last waypoint of a
+  /// program with a zone is always a stop.
+  std::optional<double> zone_m;
 };
 
 /// A point on the program's path.
@@ -64,8 +72,17 @@ public:
   double segmentLength(std::size_t segment) const { return segments_.at(segment).length_m; }
   /// Nominal TCP speed of a segment after capping to the axis speed limits, mm/s.
   double segmentSpeed(std::size_t segment) const { return segments_.at(segment).speed_mm_s; }
-  /// The 7 axis positions of each waypoint (after inverse kinematics for Cartesian ones).
+  /// The 7 axis positions of each waypoint of the path (after inverse kinematics for Cartesian
+  /// ones); a blended corner is two: where its blend starts and where it ends.
   const std::vector<std::vector<double>>& waypointAxes() const { return waypoint_axes_; }
+  /// Whether segment `segment` ends in a stop point (a fine waypoint, or the end of a program
+  /// with zones).
+  bool stopsAtEnd(std::size_t segment) const { return stop_at_end_.at(segment); }
+  /// Whether a segment is a blended corner.
+  bool isBlend(std::size_t segment) const { return segments_.at(segment).blend; }
+  /// Path length from `from` to the next stop point ahead, m (one `from` stands on counts as
+  /// passed); +inf when none lies ahead.
+  double distanceToStop(const PathPoint& from) const;
 
   PathPoint at(std::size_t segment, double fraction) const;
   PathPoint start() const { return at(0, 0.0); }
@@ -77,6 +94,8 @@ public:
 
   static constexpr double kMinSegmentLength = 0.010;  ///< m
   static constexpr int kSamplesPerSegment = 256;
+  static constexpr double kMinBlendRadius = 1e-4;  ///< m: a smaller zone passes through its corner
+  static constexpr double kStopReached_m = 1e-7;   ///< a stop this close counts as reached
 
 private:
   struct Segment
@@ -86,6 +105,7 @@ private:
     double length_m = 0.0;
     double speed_mm_s = 0.0;
     double start_distance_m = 0.0;
+    bool blend = false;
   };
 
   Eigen::Isometry3d tcpPose(const std::vector<double>& axes) const;
@@ -101,6 +121,7 @@ private:
   bool loop_;
   std::vector<std::vector<double>> waypoint_axes_;
   std::vector<Segment> segments_;
+  std::vector<bool> stop_at_end_;
   std::vector<double> lower_, upper_, max_speed_;
 };
 

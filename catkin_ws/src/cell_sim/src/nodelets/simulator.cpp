@@ -561,6 +561,9 @@ private:
     if (!(m.tcp_speed_mm_s > 0.0 && m.tcp_speed_mm_s <= 7000.0))
       throw std::invalid_argument(what + "tcp_speed_mm_s must be in (0, 7000]");
     w.tcp_speed_mm_s = m.tcp_speed_mm_s;
+    if (!(m.zone_m >= 0.0 && m.zone_m <= 1.0))
+      throw std::invalid_argument(what + "zone_m must be in [0, 1] m");
+    w.zone_m = m.zone_m;  // a loaded program's zones: fine is a stop, corners blended
     return w;
   }
 
