@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <map>
 
 namespace cell_process
@@ -125,6 +126,8 @@ constexpr double kOperatorWorkProgress = 0.5;
 std::string safetyBlock(const CellView& view)
 {
   const std::string& s = view.safety_state;
+  if (s.empty())
+    return "the safety manager's state is unknown";
   if (s == "STARTING" || s == "STOPPED" || s == "PROTECTIVE_STOP" || s == "EMERGENCY_STOP")
     return "the safety manager is in " + s;
   return "";
@@ -1078,6 +1081,36 @@ std::vector<SessionEvent> Session::takeEvents()
   std::vector<SessionEvent> out;
   out.swap(impl_->events);
   return out;
+}
+
+CellView freshView(const CellView& latest, const InputArrivals& arrivals, double now_s, double max_age_s,
+                   std::vector<std::string>* stale)
+{
+  CellView v = latest;
+  auto silent = [&](double arrival_s, const char* name) {
+    const bool is = arrival_s < 0.0 || !(now_s - arrival_s <= max_age_s);
+    if (is && stale)
+    {
+      char age[48];
+      if (arrival_s < 0.0)
+        std::snprintf(age, sizeof(age), "never heard");
+      else
+        std::snprintf(age, sizeof(age), "%.1f s old", now_s - arrival_s);
+      stale->push_back(std::string(name) + " " + age);
+    }
+    return is;
+  };
+  if (silent(arrivals.scanners_s, "scanner_zones/state"))
+    v.persons_in_cabin = std::max(1, v.persons_in_cabin);
+  if (silent(arrivals.cell_io_s, "cell/io"))
+  {
+    v.all_doors_closed = false;
+    v.entry_doors_open = false;
+    v.depot.clear();
+  }
+  if (silent(arrivals.safety_state_s, "safety/state"))
+    v.safety_state.clear();
+  return v;
 }
 
 }  // namespace cell_process

@@ -810,3 +810,50 @@ TEST(Session, ChangeToolWaitsForTheViewAndProgressGrows)
   EXPECT_EQ(describe(cell.log.back()), "CloseDoors");
   EXPECT_GT(cell.step(kFp1).progress, p0);
 }
+
+TEST(FreshView, SilentInputsReadAsTheSafeAssumptionNeverAllClear)
+{
+  CellView latest;
+  latest.depot = {"spindle"};
+  latest.all_doors_closed = true;
+  latest.entry_doors_open = false;
+  latest.safety_state = "FULL_SPEED";
+  latest.persons_in_cabin = 0;
+  InputArrivals heard{ 9.5, 9.8, 9.9 };  // cell/io, safety/state, scanners
+  std::vector<std::string> stale;
+  CellView v = freshView(latest, heard, 10.0, 1.0, &stale);
+  EXPECT_TRUE(stale.empty());
+  EXPECT_EQ(v.persons_in_cabin, 0);
+  EXPECT_TRUE(v.all_doors_closed);
+  EXPECT_EQ(v.safety_state, "FULL_SPEED");
+  EXPECT_EQ(v.depot.count("spindle"), 1u);
+  // 1.2 s later: cell/io (1.7 s) and safety/state (1.4 s) are silent, the scanners (1.3 s) too.
+  v = freshView(latest, heard, 11.2, 1.0, &stale);
+  ASSERT_EQ(stale.size(), 3u);
+  EXPECT_EQ(stale[0], "scanner_zones/state 1.3 s old");
+  EXPECT_EQ(v.persons_in_cabin, 1) << "silent scanners: the cabin is not known to be empty";
+  EXPECT_FALSE(v.all_doors_closed);
+  EXPECT_FALSE(v.entry_doors_open);
+  EXPECT_TRUE(v.depot.empty());
+  EXPECT_EQ(v.safety_state, "");
+  // Never heard.
+  stale.clear();
+  v = freshView(latest, InputArrivals{}, 0.0, 1.0, &stale);
+  EXPECT_EQ(stale.size(), 3u);
+  EXPECT_EQ(stale[1], "cell/io never heard");
+  latest.persons_in_cabin = 2;
+  EXPECT_EQ(freshView(latest, InputArrivals{}, 0.0, 1.0).persons_in_cabin, 2) << "a count the scanners gave is kept when higher";
+}
+
+TEST(Session, AnUnknownSafetyStateHoldsBackMotion)
+{
+  Cell cell(Session(shipped(), Modality::Single, {kQaInitial}));
+  cell.view.safety_state = "";  // e.g. safety/state silent (freshView)
+  ASSERT_TRUE(cell.session.start(cell.t));
+  for (int i = 0; i < 5; ++i)
+    EXPECT_TRUE(cell.tick().empty());
+  EXPECT_EQ(cell.step(kQaInitial).reason, "the safety manager's state is unknown");
+  cell.view.safety_state = "FULL_SPEED";
+  cell.tick();
+  EXPECT_EQ(describe(cell.log.back()), "ChangeTool qa_head");
+}

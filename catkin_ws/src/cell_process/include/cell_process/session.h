@@ -75,6 +75,22 @@ struct CellView
   bool robot_busy = false;   ///< a program is running: no new motion request goes out meanwhile
 };
 
+/// When each of the executor's inputs last arrived (steady seconds; negative: never).
+struct InputArrivals
+{
+  double cell_io_s = -1.0;
+  double safety_state_s = -1.0;
+  double scanners_s = -1.0;
+};
+
+/// `latest` with every input not heard for max_age_s (or never) read as what is safe to assume:
+/// scanners silent, the cabin is not known to be empty (at least one person); cell I/O silent, no
+/// door is known closed or open and no tool known in the depot; the safety state silent, unknown.
+/// A session then waits (no step starts, no confirm); it never reads silence as "all clear".
+/// `stale`, if given, gets the silent inputs' names with their ages.
+CellView freshView(const CellView& latest, const InputArrivals& arrivals, double now_s, double max_age_s,
+                   std::vector<std::string>* stale = nullptr);
+
 /// Something the executor is to do, then report with Session::complete(id, ...).
 struct Request
 {

@@ -87,7 +87,8 @@ public:
   {
     const std::set<std::string> known = { "catalogue_file", "thresholds_file", "database_url", "key_file", "cell_id",
                                            "strategy", "autostart", "entry_doors", "rate_hz", "door_timeout_s",
-                                           "phase_timeout_s", "safety_manager", "robot_controller", "user", "warehouse" };
+                                           "phase_timeout_s", "safety_manager", "robot_controller", "user", "warehouse",
+                                           "input_max_age_s" };
     std::vector<std::string> keys;
     pnh_.getParamNames(keys);
     const std::string prefix = pnh_.getNamespace() + "/";
@@ -118,6 +119,10 @@ public:
     view_.persons_in_cabin = 1;  // until the scanners say otherwise, the cabin is not known to be empty
     pnh_.param("door_timeout_s", door_timeout_s_, 20.0);
     pnh_.param("phase_timeout_s", phase_timeout_s_, 5.0);
+    // An input silent this long (steady time) reads as its safe assumption (freshView).
+    pnh_.param("input_max_age_s", input_max_age_s_, 1.0);
+    if (!(input_max_age_s_ > 0.0 && input_max_age_s_ <= 10.0))
+      fail("parameter ~input_max_age_s must be in (0, 10]");
     double rate = 10.0;
     pnh_.param("rate_hz", rate, rate);
     if (!(rate > 0.0 && rate <= 100.0))
@@ -270,6 +275,7 @@ private:
   }
 
   double now() const { return ros::Time::now().toSec(); }
+  static double steadyNow() { return ros::SteadyTime::now().toSec(); }
 
   // ---------------------------------------------------------------------------------------------
   // What the cell shows.
@@ -299,16 +305,22 @@ private:
       if (m->tool_parked[i])
         view_.depot.insert(m->tool_names[i]);
     view_.tool_on_flange = m->mounted_tool;
+    arrivals_.cell_io_s = steadyNow();
     have_io_ = true;
   }
 
-  void onSafetyState(const cell_msgs::SafetyStateConstPtr& m) { view_.safety_state = m->state; }
+  void onSafetyState(const cell_msgs::SafetyStateConstPtr& m)
+  {
+    view_.safety_state = m->state;
+    arrivals_.safety_state_s = steadyNow();
+  }
   void onPhase(const std_msgs::StringConstPtr& m) { view_.safety_phase = m->data; }
   // Scanners that cannot be trusted never mean an empty cell: at least one person is assumed
   // (no confirm, no automatic step until they are trusted again).
   void onScanners(const cell_msgs::ScannerZonesConstPtr& m)
   {
     view_.persons_in_cabin = m->ok ? static_cast<int>(m->persons_in_cabin) : std::max(1, static_cast<int>(m->persons_in_cabin));
+    arrivals_.scanners_s = steadyNow();
   }
 
   void onSafetyEvent(const cell_msgs::SafetyEventConstPtr& m)
@@ -720,7 +732,16 @@ private:
       else
         audit("start", "autostart");
     }
-    for (const Request& r : session_->update(view_, t))
+    std::vector<std::string> stale;
+    const CellView fresh = freshView(view_, arrivals_, steadyNow(), input_max_age_s_, &stale);
+    if (!stale.empty() && !view_.safety_state.empty())
+    {
+      std::string text;
+      for (const auto& x : stale)
+        text += (text.empty() ? "" : ", ") + x;
+      ROS_WARN_THROTTLE(5.0, "session executor: silent inputs read as their safe value (no step starts, no confirm): %s", text.c_str());
+    }
+    for (const Request& r : session_->update(fresh, t))
     {
       try
       {
@@ -1126,7 +1147,9 @@ private:
   std::map<std::size_t, std::int64_t> step_runs_;  // step index -> its latest run in the database
   bool autostart_ = false;
 
-  CellView view_;
+  CellView view_;            // the latest of each input
+  InputArrivals arrivals_;   // when each arrived (steady)
+  double input_max_age_s_ = 1.0;
   bool have_io_ = false;
   std::vector<std::string> open_doors_;
   double last_sa_um_ = 0.0;
