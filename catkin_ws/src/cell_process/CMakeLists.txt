@@ -59,6 +59,9 @@ set_target_properties(cell_process_toolpath PROPERTIES POSITION_INDEPENDENT_CODE
 if(CATKIN_ENABLE_TESTING)
   cell_process_test(test_toolpath test/test_toolpath.cpp)
   target_link_libraries(test_toolpath cell_process_toolpath)
+  # Suggestions on a database filled by sessions simulated with the process model.
+  cell_process_test(test_suggestions test/test_suggestions.cpp)
+  target_link_libraries(test_suggestions cell_process_toolpath cell_process_db)
 endif()
 
 if(NOT CELL_PROCESS_STANDALONE)
