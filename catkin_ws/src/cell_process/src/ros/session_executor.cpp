@@ -32,7 +32,9 @@
 #include <std_msgs/String.h>
 
 #include <cstdio>
+#include <deque>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <map>
 #include <optional>
@@ -257,6 +259,65 @@ private:
     }
   }
 
+  static double wallNow() { return ros::WallTime::now().toSec(); }
+
+  // Writes that only add or update records (messages, the audit trail, QA results, a step run's
+  // end, the session's state). One that fails, and every later one while the database is down,
+  // waits in `backlog_`, in order, and is written once the database works again (tried every
+  // kBacklogRetryS from the tick): nothing is dropped, and a database that hangs on a lock does
+  // not hold the executor for every record. Returns whether it was written now.
+  bool write(const std::string& what, std::function<void()> f)
+  {
+    if (!backlog_.empty())
+    {
+      keep(what, std::move(f));
+      return false;
+    }
+    if (guardedDbVoid(f))
+      return true;
+    keep(what, std::move(f));
+    return false;
+  }
+
+  void keep(const std::string& what, std::function<void()> f)
+  {
+    if (backlog_.size() >= kMaxBacklog)
+    {
+      ++backlog_lost_;
+      ROS_ERROR_THROTTLE(5.0, "session executor: %zu records wait for the database; %s could not be kept (%llu so far)",
+                         backlog_.size(), what.c_str(), static_cast<unsigned long long>(backlog_lost_));
+      return;
+    }
+    backlog_.emplace_back(what, std::move(f));
+  }
+
+  void flushBacklog()
+  {
+    if (backlog_.empty() || steadyNow() < next_backlog_try_s_)
+      return;
+    next_backlog_try_s_ = steadyNow() + kBacklogRetryS;
+    std::size_t written = 0;
+    while (!backlog_.empty())
+    {
+      try
+      {
+        backlog_.front().second();
+      }
+      catch (const std::exception& e)
+      {
+        ROS_WARN_THROTTLE(10.0, "session executor: %zu records still wait for the database (%s): %s", backlog_.size(),
+                          backlog_.front().first.c_str(), e.what());
+        return;
+      }
+      backlog_.pop_front();
+      ++written;
+    }
+    db_ok_ = true;
+    message(cell_msgs::ProcessMessage::INFO,
+            "the database works again: " + std::to_string(written) + " records kept meanwhile are written" +
+                (backlog_lost_ ? "; " + std::to_string(backlog_lost_) + " could not be kept" : ""));
+  }
+
   void databaseFailed(const std::string& what)
   {
     db_ok_ = false;
@@ -446,14 +507,14 @@ private:
     }
     const auto run = step_runs_.find(r->second.request.step);
     const bool stored = run != step_runs_.end() &&
-                        guardedDbVoid([&] { db_->addQaResults(session_id_, run->second, q, verdicts); });
+                        write("QA results", [this, sid = session_id_, rid = run->second, q, verdicts] { db_->addQaResults(sid, rid, q, verdicts); });
     std::ostringstream text;
     text << "QA " << r->second.request.step_id << ": mean Sa " << last_sa_um_ << " um over " << n << " patches";
     for (const auto& zv : judgeMeasurement(q, bands))
       text << "; " << zv.zone << " " << verdictName(zv.verdict) << " (mean " << zv.mean_sa_um << " um)";
     message(cell_msgs::ProcessMessage::INFO, text.str());
     store(cell_msgs::ProcessMessage::INFO, "qa", text.str());
-    complete(request, stored, stored ? text.str() : "the QA results could not be stored");
+    complete(request, stored, stored ? text.str() : "the QA results could not be written yet: kept until the database works again");
   }
 
   // ---------------------------------------------------------------------------------------------
@@ -672,6 +733,7 @@ private:
       return;
     }
     const double t = now();
+    flushBacklog();
     view_.robot_busy = !program_requests_.empty();
     for (auto it = retry_at_.begin(); it != retry_at_.end();)
     {
@@ -769,7 +831,8 @@ private:
                                                                   : Severity::Info;
     m.source = source;
     m.text = text;
-    guardedDbVoid([&] { db_->addMessage(session_id_, m); });
+    m.time_s = wallNow();
+    write("a message", [this, sid = session_id_, m] { db_->addMessage(sid, m); });
   }
 
   void audit(const std::string& action, const std::string& details, const std::string& user = "")
@@ -778,7 +841,8 @@ private:
     a.user = user.empty() ? user_ : user;
     a.action = action;
     a.details = details + (session_id_ ? " (session " + std::to_string(session_id_) + ")" : "");
-    guardedDbVoid([&] { db_->addAudit(a); });
+    a.time_s = wallNow();
+    write("the audit trail", [this, a] { db_->addAudit(a); });
   }
 
   void recordEvents()
@@ -819,7 +883,7 @@ private:
                                     : e.text.rfind("skipped", 0) == 0     ? step_state::kSkipped
                                                                           : step_state::kFailed;
           if (run != step_runs_.end())
-            guardedDbVoid([&] { db_->endStepRun(run->second, state, 0.0, e.text); });
+            write("a step run's end", [this, rid = run->second, state, t = wallNow(), text = e.text] { db_->endStepRun(rid, state, t, text); });
           message(severity, "step " + e.step_id + " ended: " + e.text);
           break;
         }
@@ -835,15 +899,15 @@ private:
           if (session_id_ != 0)
           {
             if (s == SessionState::Finished)
-              guardedDbVoid([&] { db_->setSessionState(session_id_, session_state::kCompleted, 0.0); });
+              write("the session's state", [this, sid = session_id_, t = wallNow()] { db_->setSessionState(sid, session_state::kCompleted, t); });
             else if (s == SessionState::Aborted)
-              guardedDbVoid([&] { db_->setSessionState(session_id_, session_state::kAborted, 0.0); });
+              write("the session's state", [this, sid = session_id_, t = wallNow()] { db_->setSessionState(sid, session_state::kAborted, t); });
             else if (s == SessionState::Stopped && db_ok_)
-              guardedDbVoid([&] { db_->setSessionState(session_id_, session_state::kFailed, 0.0); });
+              write("the session's state", [this, sid = session_id_, t = wallNow()] { db_->setSessionState(sid, session_state::kFailed, t); });
             else if (s == SessionState::Paused)
-              guardedDbVoid([&] { db_->setSessionState(session_id_, session_state::kPaused); });
+              write("the session's state", [this, sid = session_id_] { db_->setSessionState(sid, session_state::kPaused); });
             else if (s == SessionState::Running)
-              guardedDbVoid([&] { db_->setSessionState(session_id_, session_state::kRunning); });
+              write("the session's state", [this, sid = session_id_] { db_->setSessionState(sid, session_state::kRunning); });
           }
           break;
         }
@@ -982,7 +1046,12 @@ private:
       }
       else if (req.command == "close")
       {
-        ok = guardedDbVoid([&] {
+        next_backlog_try_s_ = 0.0;
+        flushBacklog();  // what waits for the database goes first, in order
+        if (!backlog_.empty())
+          why = "the database still fails: " + std::to_string(backlog_.size()) + " records wait to be written";
+        else
+          ok = guardedDbVoid([&] {
           const SessionDetail d = db_->session(req.session_id);
           if (d.session.ended_s)
             throw std::runtime_error("session " + std::to_string(req.session_id) + " has already ended");
@@ -990,7 +1059,7 @@ private:
             throw std::runtime_error("session " + std::to_string(req.session_id) + " is the running one: abort it");
           db_->setSessionState(req.session_id, session_state::kAborted, 0.0);
         });
-        if (!ok)
+        if (!ok && why.empty())
           why = db_error_;
       }
       else if (req.command == "unfinished")
@@ -1136,6 +1205,11 @@ private:
   std::string url_, cell_id_, user_;
   std::unique_ptr<Database> db_;
   bool db_ok_ = true;
+  static constexpr std::size_t kMaxBacklog = 100000;
+  static constexpr double kBacklogRetryS = 2.0;
+  std::deque<std::pair<std::string, std::function<void()>>> backlog_;
+  std::uint64_t backlog_lost_ = 0;
+  double next_backlog_try_s_ = 0.0;
   std::string db_error_;
   std::vector<std::string> entry_doors_;
   double door_timeout_s_ = 20.0, phase_timeout_s_ = 5.0;
