@@ -14,7 +14,7 @@ background_margin_m: 0.05     # ... and this far in front of the static cell (m)
 lateral_margin_px: 4          # silhouettes jitter sideways: compare with the nearest surface within this (px)
 max_depth_m: 4.5              # what removed pixels are set to (m)
 min_rate_hz: 20.0             # F_th (section 6.3)
-max_invalid_fraction: 0.3     # n_th / pixels
+max_invalid_fraction: 0.4     # n_th / pixels: an empty cell gives 28.6 %, the operator walking in 30.0 %, a 50 % blinding 64 % (README)
 max_age_s: 0.2                # no frame for this long (steady s) is a fault
 max_repeats: 2                # identical frames in a row before "frozen"
 
@@ -49,3 +49,4 @@ discontinuity:                # section 6.3: faster than this is a suspected cal
   max_rate_mps: 4.0
   tolerance_m: 0.1
   hold_s: 1.0
+  occlusion_margin_m: 0.2     # a jump into/out of an occlusion by an obstacle this far in front is the rule, no fault
