@@ -74,10 +74,10 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/replay_matches_live.test)
   # Gesture tracking and commands in the graph (the acceptance figures: gesture_tracking's tests and gesture_eval).
   add_rostest(test/gestures_in_the_graph.test)
-  # A whole polishing session (cell_process): the shipped strategy with an intervention. Not in
-  # the suite yet: it ran to the intervention's confirm, where the re-run QA was refused while the
-  # robot still decelerated (fixed: the executor sends it again), and has not run to its end since.
-  # rostest cell_description process_session.test runs it (about 13 min).
+  # A whole polishing session (cell_process): the shipped strategy with the operator's
+  # intervention (about 400 simulated seconds); and the database failing in the middle of one.
+  add_rostest(test/process_session.test)
+  add_rostest(test/process_db_failure.test)
   add_rostest_gtest(test_lockstep_matches_core test/sim_lockstep.test test/nodes/lockstep_matches_core.cpp)
   target_link_libraries(test_lockstep_matches_core ${catkin_LIBRARIES})
 

@@ -20,10 +20,18 @@ part:
   name: mould_insert_A
   origin: [-0.2, 0.35, 0.86]   # the corner of its top face (RAPID wobj_table: uframe + oframe)
   seed: 7
-# Nobody walks in yet: a person entering the cabin while the robot stands at the part makes the
-# left inner camera's distance jump by more than the discontinuity check allows (0.12 m in 3 ms,
-# limit 0.1 m + 4 m/s), which it takes for a camera fault: the emergency stop. Telling an
-# occlusion from a moved camera is the calibration check of the issue "From the simulator to a
-# real cell"; until then the intervention opens the door, waits for the operator's confirm with
-# the cabin empty, and goes on.
-
+# The operator of the intervention: they wait at the left sliding door until it is fully open,
+# walk in to the part (crossing the left inner camera's view of the robot: the occlusion rule at
+# work, no camera fault), work at it by hand, and walk out; the session's confirm is accepted only
+# once the scanners see the cabin empty again.
+people:
+  - name: operator
+    sex: female
+    percentile: 50
+    start: {xy: [-3.4, 0.45], heading_deg: 0}
+    start_when_open: sliding_door_left
+    actions:
+      - {at: 0.5, walk: {to: [[-2.2, 0.45], [-1.5, 1.45], [-0.3, 1.4]], speed_mps: 1.2}}
+      - {at: 4.5, stand: {heading_deg: -90}}
+      - {at: 5.0, reach: {target: [-0.2, 0.8, 0.9], hand: right, duration_s: 5}}
+      - {at: 11, walk: {to: [[-1.5, 1.45], [-2.2, 0.45], [-3.6, 0.45]], speed_mps: 1.2}}

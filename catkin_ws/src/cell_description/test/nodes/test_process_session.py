@@ -16,7 +16,7 @@ import unittest
 
 import rospy
 import rostest
-from cell_msgs.msg import CellIO, PersonArray, ProcessMessage, RobotStatus, SafetyState, SessionState
+from cell_msgs.msg import CellIO, PersonArray, ProcessMessage, RobotStatus, SafetyState, SensorHealth, SessionState
 from cell_msgs.srv import SessionCommand
 from std_msgs.msg import String
 
@@ -36,6 +36,9 @@ class Cell:
         self.speed_samples_inside = 0
         self.executing = []  # (step id, phase, tool on the flange, doors closed, persons inside, safety phase)
         self.messages = []
+        self.max_invalid = {}  # camera -> the highest invalid-pixel fraction with a person inside
+        self.emergency_stops = 0
+        self.emergency_reasons = []
         rospy.Subscriber("/process/session", SessionState, self.on_session, queue_size=50)
         rospy.Subscriber("/cell/io", CellIO, self.on_io, queue_size=10)
         rospy.Subscriber("/safety/phase", String, self.on_phase, queue_size=10)
@@ -43,6 +46,8 @@ class Cell:
         rospy.Subscriber("/ground_truth/people", PersonArray, self.on_people, queue_size=10)
         rospy.Subscriber("/robot/status", RobotStatus, self.on_robot, queue_size=500)
         rospy.Subscriber("/process/messages", ProcessMessage, self.on_message, queue_size=200)
+        for camera in ("kinect_inner_left", "kinect_inner_right"):
+            rospy.Subscriber("/%s/health" % camera, SensorHealth, self.on_health, queue_size=10)
 
     def on_session(self, m):
         with self.lock:
@@ -63,17 +68,27 @@ class Cell:
 
     def on_safety(self, m):
         with self.lock:
+            if m.state == "EMERGENCY_STOP" and (self.safety is None or self.safety.state != "EMERGENCY_STOP"):
+                self.emergency_stops += 1
+                self.emergency_reasons.append(list(m.reasons))
             self.safety = m
 
     def on_people(self, m):
         with self.lock:
             self.people_inside = sum(1 for p in m.people if p.inside_cabin)
+            if self.people_inside > 0 and self.inside_since is None:
+                self.inside_since = time.time()
 
     def on_robot(self, m):
         with self.lock:
             if self.people_inside > 0:
                 self.speed_samples_inside += 1
                 self.max_speed_inside = max(self.max_speed_inside, m.tcp_speed_mm_s)
+
+    def on_health(self, m):
+        with self.lock:
+            if self.people_inside > 0:
+                self.max_invalid[m.sensor] = max(self.max_invalid.get(m.sensor, 0.0), m.invalid_fraction)
 
     def on_message(self, m):
         with self.lock:
@@ -114,14 +129,26 @@ class ProcessSession(unittest.TestCase):
         with cell.lock:
             self.assertEqual(cell.phase, "MF")
             self.assertFalse(all(cell.io.door_closed), "the entry doors are open for the operator")
-        # The scanners (not the ground truth) decide: confirm once the session accepts it.
-        deadline = time.time() + 30
+        # The operator walks in (the simulated person waits for the door), works and leaves. The
+        # scanners (not the ground truth) decide: a confirm while they are inside is refused, one
+        # once the session sees the cabin empty is accepted.
+        cell.wait(lambda c: c.inside_since is not None and time.time() - c.inside_since > 1.5, 180,
+                  "the operator to be inside for 1.5 s")
+        answer = command(command="confirm", user="test operator")
+        self.assertFalse(answer.ok, "confirm accepted with the operator inside")
+        print("process_session: confirm with the operator inside: %s" % answer.message)
+        cell.wait(lambda c: c.people_inside == 0, 180, "the operator to leave")
+        deadline = time.time() + 60
         while True:
             answer = command(command="confirm", user="test operator")
             if answer.ok or time.time() > deadline:
                 break
             time.sleep(0.5)
         self.assertTrue(answer.ok, answer.message)
+        with cell.lock:
+            self.assertEqual(cell.people_inside, 0, "confirm accepted with the operator still inside")
+            samples_during_mf = cell.speed_samples_inside
+        self.assertGreater(samples_during_mf, 0, "the operator was in the cabin during the MF step")
         cell.wait(lambda c: c.session.state == "finished", 1200, "the session to finish")
 
         with cell.lock:
@@ -131,6 +158,8 @@ class ProcessSession(unittest.TestCase):
             max_inside, samples_inside = cell.max_speed_inside, cell.speed_samples_inside
         print("process_session: steps %s" % [(x.id, x.phase, x.state) for x in s.steps])
         print("process_session: robot at most %.1f mm/s over %d samples with a person inside" % (max_inside, samples_inside))
+        with cell.lock:
+            print("process_session: invalid pixels at most %s with a person inside" % {k: "%.2f %%" % (100 * v) for k, v in cell.max_invalid.items()})
         # The order: the strategy's, the MF intervention before the QA it interrupted.
         ids = [x.id for x in s.steps]
         self.assertEqual(ids, ["qa_initial", "af_1", "intervention_1", "qa_after_af", "fp_1", "qa_final"])
@@ -148,9 +177,11 @@ class ProcessSession(unittest.TestCase):
                 self.assertTrue(closed, "%s executed with a door open" % step)
                 self.assertEqual(inside, 0, "%s executed with a person inside" % step)
         self.assertTrue({"qa_initial", "af_1", "qa_after_af", "fp_1", "qa_final"} <= seen, seen)
-        # Whenever a person was in the cabin, the robot kept to the collaborative limit (nobody
-        # walks in in this scenario yet: see config/scenarios/process_session.yaml).
+        # Whenever a person was in the cabin, the robot kept to the collaborative limit, and the
+        # depth channel watched them without a camera fault (no emergency stop).
         self.assertLessEqual(max_inside, COLLABORATIVE_CAP_MM_S + 1e-6)
+        with cell.lock:
+            self.assertEqual(cell.emergency_stops, 0, "emergency stops during the session: %s" % cell.emergency_reasons)
 
         # The database: the session closed, every step run with its parameters, every QA patch.
         db = sqlite3.connect(rospy.get_param("~database"))
