@@ -78,8 +78,10 @@ void DiscontinuityDetector::reset()
   reason_.clear();
 }
 
-bool DiscontinuityDetector::update(double stamp_s, double distance_m, double occlusion_depth_m)
+bool DiscontinuityDetector::update(double stamp_s, double distance_m, double occlusion_depth_m, double frame_stamp_s)
 {
+  if (!std::isfinite(frame_stamp_s))
+    frame_stamp_s = stamp_s;
   if (!std::isfinite(occlusion_depth_m) || !std::isfinite(distance_m))
     occlusion_depth_m = 0.0;
   const double d = std::isfinite(distance_m) ? std::min(distance_m, rho_m_) : rho_m_;
@@ -89,7 +91,7 @@ bool DiscontinuityDetector::update(double stamp_s, double distance_m, double occ
     reset();
   if (has_last_)
   {
-    const double dt = std::abs(stamp_s - last_stamp_s_);
+    const double dt = std::max(std::abs(stamp_s - last_stamp_s_), std::abs(frame_stamp_s - last_frame_stamp_s_));
     const double jump = std::abs(d - last_distance_m_);
     // Into an occlusion (the new sample's obstacle in front) or out of one (the last sample's).
     const bool occlusion = (d < last_distance_m_ && occlusion_depth_m >= config_.occlusion_margin_m) ||
@@ -107,6 +109,7 @@ bool DiscontinuityDetector::update(double stamp_s, double distance_m, double occ
   has_last_ = true;
   last_distance_m_ = d;
   last_occlusion_depth_m_ = occlusion_depth_m;
+  last_frame_stamp_s_ = frame_stamp_s;
   return flagged(stamp_s);
 }
 
@@ -142,7 +145,7 @@ void DistanceFusion::onSample(std::size_t camera, const CameraSample& sample)
   c.has_sample = true;
   c.sample = sample;
   if (sample.valid)
-    c.discontinuity.update(sample.stamp_s, sample.distance_m, sample.occlusion_depth_m);
+    c.discontinuity.update(sample.stamp_s, sample.distance_m, sample.occlusion_depth_m, sample.frame_stamp_s);
 }
 
 void DistanceFusion::onHealth(std::size_t camera, bool ok, const std::string& reason, double arrival_steady_s)

@@ -193,6 +193,24 @@ TEST(DiscontinuityDetector, ThePersonSteppingBetweenCameraAndRobotIsTheOcclusion
   EXPECT_EQ(d.occlusionJumps(), 2u);
 }
 
+TEST(DiscontinuityDetector, ANewFramesResultIsJudgedOverTheTimeSinceTheLastFrame)
+{
+  // Joint-state results of the frame of 0.967 s at 1.000 and 1.005 s (0.30 m); then the new
+  // frame's result, stamped 1.000 s: the person moved for the 33 ms between the frames, so 0.13 m
+  // (4 m/s * 33 ms + 0.1 m = 0.233 m allowed) is no jump, though its stamp is 5 ms from the last.
+  DiscontinuityDetector d(DiscontinuityConfig(), 0.5);
+  EXPECT_FALSE(d.update(1.000, 0.30, 0.0, 0.967));
+  EXPECT_FALSE(d.update(1.005, 0.30, 0.0, 0.967));
+  EXPECT_FALSE(d.update(1.000, 0.17, 0.0, 1.000));
+  // The same drop between two results of one frame is one (0.13 m in 5 ms).
+  EXPECT_FALSE(d.update(1.005, 0.17, 0.0, 1.000));
+  EXPECT_TRUE(d.update(1.010, 0.04, 0.0, 1.000));
+  d.reset();
+  // A knocked camera: 0.49 m between two frames 33 ms apart is still one.
+  EXPECT_FALSE(d.update(2.000, 0.50, 0.0, 2.000));
+  EXPECT_TRUE(d.update(2.033, 0.01, 0.0, 2.033));
+}
+
 TEST(DistanceFusion, OcclusionDepthOfASampleReachesItsCamerasDetector)
 {
   DistanceFusion f(twoCameras());

@@ -55,10 +55,15 @@ class DiscontinuityDetector
 {
 public:
   DiscontinuityDetector(const DiscontinuityConfig& config, double rho_m);
-  /// One sample (data stamp, distance or +inf, and how far behind the measured obstacle the
-  /// occlusion rule took its closest point: 0 when it did not). Returns whether a discontinuity is
-  /// flagged now.
-  bool update(double stamp_s, double distance_m, double occlusion_depth_m = 0.0);
+  /// One sample (data stamp, distance or +inf, how far behind the measured obstacle the occlusion
+  /// rule took its closest point: 0 when it did not, and the stamp of the frame its obstacles come
+  /// from: NaN = stamp_s). Returns whether a discontinuity is flagged now.
+  /// The time a jump is allowed is the longer of the two samples' stamps apart and their frames
+  /// apart: a new frame's obstacles may have moved for the whole time since the last sample's
+  /// frame, even when its result is stamped a millisecond after a joint-state result of the old
+  /// frame (the robot's part moves with the joint states, the obstacles only with the frames).
+  bool update(double stamp_s, double distance_m, double occlusion_depth_m = 0.0,
+              double frame_stamp_s = std::numeric_limits<double>::quiet_NaN());
   /// Jumps explained by the occlusion rule so far (not flagged).
   std::uint64_t occlusionJumps() const { return occlusion_jumps_; }
   bool flagged(double stamp_s) const { return last_jump_s_ >= 0.0 && stamp_s - last_jump_s_ <= config_.hold_s; }
@@ -70,6 +75,7 @@ private:
   double rho_m_;
   bool has_last_ = false;
   double last_stamp_s_ = 0.0, last_distance_m_ = 0.0, last_jump_s_ = -1.0, last_occlusion_depth_m_ = 0.0;
+  double last_frame_stamp_s_ = 0.0;
   std::uint64_t occlusion_jumps_ = 0;
   std::string reason_;
 };
