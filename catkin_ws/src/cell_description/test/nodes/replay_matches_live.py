@@ -6,6 +6,7 @@ within 1 mm at every stamp both have, and its safety states come in the same seq
 The live run's outputs come from the bag itself (played under /recorded/)."""
 import os
 import random
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -26,6 +27,7 @@ class Streams:
         self.lock = threading.Lock()
         self.fused = {"live": {}, "replay": {}}  # (stamp, each camera's frame stamp) (ns) -> distance
         self.states = {"live": [], "replay": []}  # (stamp s, state) on change
+        self.reasons = {"live": [], "replay": []}  # the same with the rule and its reasons, for a failure's message
         self.cameras = {"live": {}, "replay": {}}  # (camera, stamp, frame stamp, source) -> distance
         for kind, prefix in (("live", "/recorded"), ("replay", "")):
             for camera in ("kinect_inner_left", "kinect_inner_right"):
@@ -54,6 +56,7 @@ class Streams:
             s = self.states[kind]
             if not s or s[-1][1] != m.state:
                 s.append((m.header.stamp.to_sec(), m.state))
+                self.reasons[kind].append("%.3f %s (%s): %s" % (m.header.stamp.to_sec(), m.state, m.rule, "; ".join(m.reasons)))
 
 
 def sequence(states, start, end):
@@ -84,14 +87,18 @@ class ReplayMatchesLive(unittest.TestCase):
         # machine that takes longer than replay.launch's default 4 s. At half speed the replay
         # keeps up on 2 shared cores (its steady-time watchdogs are widened, its checks of the
         # data go by the data's stamps).
-        replay = subprocess.run(["roslaunch", "cell_description", "replay.launch", "bag:=" + bag, "status:=false",
-                                 "start_delay_s:=8", "rate:=0.5"],
-                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=180)
+        replay_log = os.path.join(os.path.dirname(bag), "replay.log")
+        with open(replay_log, "w") as out:
+            replay = subprocess.run(["roslaunch", "cell_description", "replay.launch", "bag:=" + bag, "status:=false",
+                                     "start_delay_s:=8", "rate:=0.5"],
+                                    stdout=out, stderr=subprocess.STDOUT, timeout=180)
+        print("replay_matches_live: the replay's output is in %s" % replay_log)
         time.sleep(0.5)
         with streams.lock:
             fused_live, fused_replay = dict(streams.fused["live"]), dict(streams.fused["replay"])
             cameras_live, cameras_replay = dict(streams.cameras["live"]), dict(streams.cameras["replay"])
             states_live, states_replay = list(streams.states["live"]), list(streams.states["replay"])
+            reasons = {k: list(v) for k, v in streams.reasons.items()}
         self.assertGreater(len(fused_live), 300, "the bag's recorded fused distance (replay exit %d)" % replay.returncode)
         self.assertGreater(len(fused_replay), 300, "the replay's fused distance")
         def differences(live, replayed):
@@ -134,7 +141,9 @@ class ReplayMatchesLive(unittest.TestCase):
         # Fig. 18 slows down and stops; should the live run itself have stopped the cell for a
         # fault (a machine starved of CPU), the replay must stop it the same way.
         self.assertGreaterEqual(len(live_seq), 2, "the live run did not change state")
-        self.assertEqual(live_seq, replay_seq)
+        self.assertEqual(live_seq, replay_seq, "\nlive:\n  %s\nreplay:\n  %s" % ("\n  ".join(reasons["live"]), "\n  ".join(reasons["replay"])))
+        # Passed: the 300 MB bag goes (a failure keeps it, with the replay's output, for a look).
+        shutil.rmtree(os.path.dirname(bag), ignore_errors=True)
 
 
 if __name__ == "__main__":
