@@ -136,6 +136,14 @@ class ReplayMatchesLive(unittest.TestCase):
         # stop a little earlier or later than the live run's, and both stop the robot).
         self.assertTrue(states_live and states_replay)
         end = max(k[0] for k in fused_live) * 1e-9 - 0.5
+        # A live fault from a steady-time watchdog (this machine stalled while recording) is not in
+        # the data: the replay's watchdogs are widened (replay.launch), so the runs are compared
+        # up to it.
+        for line in reasons["live"]:
+            if any(w in line for w in ("no filtered frame for", "stale:", " s old")):
+                end = min(end, float(line.split()[0]) - 0.01)
+                print("replay_matches_live: compared up to the live run's watchdog fault: %s" % line)
+                break
         live_seq, replay_seq = sequence(states_live, 0, end), sequence(states_replay, 0, end)
         print("replay_matches_live: live %s; replay %s" % (live_seq, replay_seq))
         # Fig. 18 slows down and stops; should the live run itself have stopped the cell for a
