@@ -63,7 +63,9 @@ def plot_distance(series, path, title):
     if fused:
         ax.plot([t for t, _ in fused], [finite(m.distance_m) if m.valid else float("nan") for _, m in fused],
                 color="black", lw=0.8, alpha=0.6, label="$d_{near}$ (fused)")
-        d_min, d_max = fused[-1][1].d_min_m, fused[-1][1].d_max_m
+    states = series["/safety/state"]
+    if states:  # the thresholds are the safety manager's (in force: d_min raised to S_p when in use)
+        d_min, d_max = states[-1][1].d_min_m, states[-1][1].d_max_m
         ax.axhline(d_max, color="tab:green", ls="--", lw=1, label="$d_{max}$ = %.2f m" % d_max)
         ax.axhline(d_min, color="tab:red", ls="--", lw=1, label="$d_{min}$ = %.2f m" % d_min)
     truth = series["/ground_truth/distance"]

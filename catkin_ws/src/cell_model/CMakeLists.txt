@@ -10,6 +10,9 @@ find_package(Eigen3 REQUIRED)
 find_package(assimp REQUIRED)
 find_package(orocos_kdl REQUIRED)
 find_package(urdfdom REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET libsodium)
 
 catkin_package(
   INCLUDE_DIRS include
@@ -23,12 +26,14 @@ include_directories(include ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIR} ${urdfd
 
 add_library(${PROJECT_NAME}
   src/cell_model.cpp
+  src/config_reader.cpp
   src/conversions.cpp
   src/mesh_loader.cpp
   src/resource_path.cpp
   src/triangle_mesh.cpp
 )
-target_link_libraries(${PROJECT_NAME} ${catkin_LIBRARIES} ${urdfdom_LIBRARIES} ${orocos_kdl_LIBRARIES} assimp::assimp)
+target_link_libraries(${PROJECT_NAME} ${catkin_LIBRARIES} ${urdfdom_LIBRARIES} ${orocos_kdl_LIBRARIES} assimp::assimp
+  yaml-cpp PkgConfig::SODIUM)
 
 install(TARGETS ${PROJECT_NAME} ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
@@ -37,4 +42,6 @@ install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_
 if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_cell_model test/test_cell_model.cpp)
   target_link_libraries(test_cell_model ${PROJECT_NAME} gtest_main)
+  catkin_add_gtest(test_config_reader test/test_config_reader.cpp)
+  target_link_libraries(test_config_reader ${PROJECT_NAME} gtest_main)
 endif()

@@ -16,5 +16,8 @@
   <depend>urdfdom</depend>
   <depend>eigen</depend>
   <depend>assimp</depend>
+  <depend>yaml-cpp</depend>
+  <build_depend>libsodium-dev</build_depend>
+  <exec_depend>libsodium23</exec_depend>
   <test_depend>rosunit</test_depend>
 </package>

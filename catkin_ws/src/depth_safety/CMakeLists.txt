@@ -25,7 +25,7 @@ catkin_package(
 include_directories(include ${core_include_dirs} ${OpenCV_INCLUDE_DIRS})
 
 # ROS-free core
-add_library(depth_safety_core src/depth_distance.cpp src/distance_fusion.cpp src/joint_history.cpp src/robot_depth_model.cpp
+add_library(depth_safety_core src/config.cpp src/depth_distance.cpp src/distance_fusion.cpp src/joint_history.cpp src/robot_depth_model.cpp
   src/sensor_health.cpp)
 # OpenMP's simd pragmas only (no runtime): the inner distance loop is a min-reduction.
 target_compile_options(depth_safety_core PRIVATE -fopenmp-simd)
@@ -44,6 +44,9 @@ install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_
 
 if(CATKIN_ENABLE_TESTING)
   include_directories(${cell_sim_INCLUDE_DIRS})
+  catkin_add_gtest(test_depth_safety_config test/test_config.cpp)
+  target_link_libraries(test_depth_safety_config depth_safety_core gtest_main)
+  target_compile_definitions(test_depth_safety_config PRIVATE CONFIG_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../../../config")
   catkin_add_gtest(test_robot_filter test/test_robot_filter.cpp)
   target_link_libraries(test_robot_filter depth_safety_core ${cell_sim_LIBRARIES} gtest_main)
 

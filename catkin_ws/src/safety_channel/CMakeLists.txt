@@ -5,14 +5,14 @@ set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 add_compile_options(-Wall -Wextra)
 
-find_package(catkin REQUIRED COMPONENTS cell_msgs roscpp tf2_msgs tf2_ros)
+find_package(catkin REQUIRED COMPONENTS cell_model cell_msgs roscpp tf2_msgs tf2_ros)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET libsodium)
 
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES safety_channel_core
-  CATKIN_DEPENDS cell_msgs roscpp tf2_msgs tf2_ros
+  CATKIN_DEPENDS cell_model cell_msgs roscpp tf2_msgs tf2_ros
 )
 
 include_directories(include ${catkin_INCLUDE_DIRS})

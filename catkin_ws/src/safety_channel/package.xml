@@ -13,7 +13,9 @@
   <license>BSD-3-Clause</license>
 
   <buildtool_depend>catkin</buildtool_depend>
+  <depend>cell_model</depend>
   <depend>cell_msgs</depend>
+  <depend>yaml-cpp</depend>
   <depend>roscpp</depend>
   <depend>tf2_msgs</depend>
   <depend>tf2_ros</depend>

@@ -12,6 +12,7 @@
   <license>BSD-3-Clause</license>
 
   <buildtool_depend>catkin</buildtool_depend>
+  <depend>cell_model</depend>
   <depend>cell_msgs</depend>
   <depend>diagnostic_updater</depend>
   <depend>nodelet</depend>

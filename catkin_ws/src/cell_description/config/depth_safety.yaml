@@ -1,6 +1,9 @@
 # The depth-space safety pipeline of the inner cameras (paper section 6), one file for every
-# nodelet of it: RobotRender, RobotFilter, Distance (per camera) and DistanceFusion. Each nodelet
-# reads the keys it knows; the launch files load this file into each one's private namespace.
+# nodelet of it: RobotRender, RobotFilter, Distance (per camera) and DistanceFusion. The launch
+# files load it into each one's private namespace; each reads and checks all of it (an unknown key
+# refuses to start, naming it) and reports its hash in /diagnostics and the fused distance.
+# d_min and d_max are the safety manager's (config/safety_manager.yaml): rho_m must reach beyond
+# its d_max plus hysteresis, which it checks.
 
 # RobotRender: the virtual robot and background images.
 padding_offset_m: 0.02        # robot meshes grown along their normals (m)
@@ -31,14 +34,12 @@ recompute_on_joint_states: true
 # DistanceFusion: the minimum over the working cameras and eq. 10.
 cameras: [kinect_inner_left, kinect_inner_right]
 require_all_cameras: true     # one camera down leaves what only it sees unwatched: a camera-side fault (the scanners decide)
-d_min_m: 0.05
-d_max_m: 0.25
 max_sample_age_s: 0.1         # a camera's distance stays usable this long (steady s)
 max_health_age_s: 0.5
 min_rate_hz_fused: 50.0       # the fused distance comes at least this often, valid or not
 marker_rate_hz: 10.0
 separation:                   # ISO/TS 15066 S_p, always computed and published
-  use_for_d_min: false        # true: d_min in force = max(d_min_m, S_p); rho_m must then exceed S_p
+  use_for_d_min: false        # true: the safety manager's d_min in force = max(d_min_m, S_p); rho_m must then exceed S_p
   human_speed_mps: 1.6
   reaction_time_s: 0.1
   stopping_time_s: 0.339      # 20 -> 0 mm/s, table 1

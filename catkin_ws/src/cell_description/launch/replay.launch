@@ -65,12 +65,13 @@
   <!-- A bag holds the messages in the order the recorder received them, not in the order of
        their stamps: a depth frame, rendered and sent later than the joint states of its instant,
        and one scanner's scans can come up to a few frames behind. The data-time checks of that
-       order are widened to order_tolerance_s. -->
+       order are widened to order_tolerance_s (the Distance nodelets and the fusion both get both
+       keys: each checks that a distance may step back at least as far as a frame may lag). -->
   <rosparam unless="$(eval float(order_tolerance_s) == 0)" subst_value="true">
-    kinect_inner_left_distance: {max_frame_age_s: $(arg order_tolerance_s)}
-    kinect_inner_right_distance: {max_frame_age_s: $(arg order_tolerance_s)}
+    kinect_inner_left_distance: {max_frame_age_s: $(arg order_tolerance_s), max_stamp_step_back_s: $(arg step_back_s)}
+    kinect_inner_right_distance: {max_frame_age_s: $(arg order_tolerance_s), max_stamp_step_back_s: $(arg step_back_s)}
     scanner_zones: {max_scan_skew_override_s: $(arg order_tolerance_s)}
-    distance_fusion: {max_stamp_step_back_s: $(arg step_back_s)}
+    distance_fusion: {max_frame_age_s: $(arg order_tolerance_s), max_stamp_step_back_s: $(arg step_back_s)}
     safety_manager: {max_stamp_step_back_s: $(arg step_back_s)}
   </rosparam>
   <node if="$(arg status)" pkg="cell_description" type="cell_status.py" name="cell_status" output="screen"/>

@@ -16,3 +16,9 @@ bool event_log_ok                 # the event log's last write and fsync succeed
 string event_log_error            # else what failed (a fault: the events are not being kept)
 bool state_file_ok                # the emergency-stop latch was saved
 string state_file_error
+
+float64 d_min_m                   # the thresholds in force (the configured ones, d_min raised to S_p when in use)
+float64 d_max_m
+string config_hash                # of the safety manager's effective configuration (config/safety_manager.yaml)
+string distance_config_hash       # of the depth pipeline's, as in the last fused distance ("" before one)
+string scanner_config_hash        # of the scanners', as in the last scanner state ("" before one)

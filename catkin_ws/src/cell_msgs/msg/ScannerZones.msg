@@ -11,3 +11,5 @@ uint32 persons_in_cabin
 float64 min_robot_distance_m      # d_0 of the nearest person to the robot's footprint (fig. 17); -1 with nobody seen
 ScannerPerson[] persons
 SensorHealth[] scanners           # the health of each scanner
+
+string config_hash                # of the scanners' effective configuration (config/scanner_zones.yaml and the nodelet's parameters)

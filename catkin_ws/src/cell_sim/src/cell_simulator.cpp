@@ -1,5 +1,7 @@
 #include "cell_sim/cell_simulator.h"
 
+#include "cell_model/yaml_fields.h"
+
 #include <yaml-cpp/yaml.h>
 
 #include "cell_model/conversions.h"
@@ -67,12 +69,25 @@ SensorsConfig loadSensorsConfig(const std::string& path)
       throw std::runtime_error(path + ": " + where + "." + key + " is out of range");
     return v;
   };
+  // Strict: a misspelt key refuses, naming it (the URDF generator reads the poses, xyz and rpy).
+  auto allowOnly = [&](const YAML::Node& n, const std::string& where, std::initializer_list<const char*> keys) {
+    try
+    {
+      cell_model::yamlAllowOnly(n, where, keys);
+    }
+    catch (const std::invalid_argument& e)
+    {
+      throw std::runtime_error(path + ": " + e.what());
+    }
+  };
+  allowOnly(root, "", { "cameras", "scanners" });
   for (const auto& entry : root["cameras"])
   {
     CameraConfig c;
     c.name = entry.first.as<std::string>();
     const YAML::Node n = entry.second;
     const std::string where = "cameras." + c.name;
+    allowOnly(n, where, { "role", "width", "height", "fx", "fy", "cx", "cy", "rate_hz", "min_range_m", "max_range_m", "xyz", "rpy" });
     c.role = n["role"] ? n["role"].as<std::string>() : "inner";
     c.intrinsics.width = static_cast<int>(number(n, where, "width", 1, 8192));
     c.intrinsics.height = static_cast<int>(number(n, where, "height", 1, 8192));
@@ -91,6 +106,7 @@ SensorsConfig loadSensorsConfig(const std::string& path)
     s.name = entry.first.as<std::string>();
     const YAML::Node n = entry.second;
     const std::string where = "scanners." + s.name;
+    allowOnly(n, where, { "angle_min_rad", "angle_max_rad", "angle_increment_rad", "rate_hz", "range_min_m", "range_max_m", "xyz", "rpy" });
     s.angle_min = number(n, where, "angle_min_rad", -M_PI, M_PI);
     s.angle_max = number(n, where, "angle_max_rad", s.angle_min, M_PI);
     s.angle_increment = number(n, where, "angle_increment_rad", 1e-5, 1.0);

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
+#include <sstream>
 #include <limits>
 #include <memory>
 
@@ -552,4 +554,33 @@ robot:
 )",
                                                               "t")),
                ScenarioError);
+}
+
+TEST(SensorsConfig, AMisspeltKeyInTheShippedFileRefusesNamingIt)
+{
+  std::ifstream in(package() + "/config/sensors.yaml");
+  std::stringstream text;
+  text << in.rdbuf();
+  auto refusal = [&](const std::string& from, const std::string& to) {
+    std::string t = text.str();
+    const std::size_t at = t.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    t.replace(at, from.size(), to);
+    const std::string path = testing::TempDir() + "/sensors_misspelt.yaml";
+    std::ofstream(path) << t;
+    try
+    {
+      loadSensorsConfig(path);
+    }
+    catch (const std::runtime_error& e)
+    {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_EQ(refusal("xyz", "xyz").find("accepted"), 0u) << "the file itself is accepted";
+  EXPECT_NE(refusal("    rpy: [0.0, 0.4714, -0.7854]", "    rpy: [0.0, 0.4714, -0.7854]\n    distortion: [0.1, 0, 0, 0, 0]")
+                .find("cameras.kinect_inner_left.distortion: unknown key"),
+            std::string::npos);
+  EXPECT_NE(refusal("scanners:", "scaners:").find("scaners: unknown key"), std::string::npos);
 }

@@ -26,14 +26,6 @@ std::string fmt(double v)
 
 }  // namespace
 
-double velocityScaling(double d, double d_min, double d_max)
-{
-  if (std::isnan(d) || d <= d_min)
-    return 0.0;
-  if (d > d_max)
-    return 1.0;
-  return (d - d_min) / (d_max - d_min);
-}
 
 void SeparationConfig::validate() const
 {
@@ -121,13 +113,7 @@ void FusionConfig::validate() const
     throw std::invalid_argument("cameras must be distinct");
   requireRange(max_sample_age_s, 1e-3, 10.0, "max_sample_age_s");
   requireRange(max_health_age_s, 1e-3, 10.0, "max_health_age_s");
-  requireRange(d_min_m, 0.0, 2.0, "d_min_m");
-  requireRange(d_max_m, 0.0, 2.0, "d_max_m");
-  if (!(d_min_m < d_max_m))
-    throw std::invalid_argument("d_min_m (" + fmt(d_min_m) + ") must be less than d_max_m (" + fmt(d_max_m) + ")");
-  if (!(d_max_m <= rho_m))
-    throw std::invalid_argument("d_max_m (" + fmt(d_max_m) + ") must not exceed rho_m (" + fmt(rho_m) +
-                                "): beyond rho the distance is unknown");
+  requireRange(rho_m, 0.05, 5.0, "rho_m");
   separation.validate();
   discontinuity.validate();
 }
@@ -162,8 +148,6 @@ FusedResult DistanceFusion::fuse(double now) const
   FusedResult r;
   r.camera_used.assign(cameras_.size(), false);
   r.protective_distance_m = protectiveSeparation(config_.separation, tcp_speed_mps_);
-  r.d_min_m = config_.separation.use_for_d_min ? std::max(config_.d_min_m, r.protective_distance_m) : config_.d_min_m;
-  r.d_max_m = std::max(config_.d_max_m, r.d_min_m + 1e-3);
   double oldest = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < cameras_.size(); ++i)
   {
@@ -207,7 +191,6 @@ FusedResult DistanceFusion::fuse(double now) const
   {
     r.reasons.push_back("no working camera: the distance is unknown");
     r.distance_m = std::numeric_limits<double>::quiet_NaN();
-    r.alpha = 0.0;
     r.stamp_s = 0.0;
     for (const auto& c : cameras_)
       if (c.has_sample)
@@ -220,11 +203,7 @@ FusedResult DistanceFusion::fuse(double now) const
   {
     r.reasons.push_back("only " + std::to_string(working) + " of " + std::to_string(cameras_.size()) +
                         " cameras working: part of the cell is unwatched (require_all_cameras)");
-    r.alpha = 0.0;
-    return r;
   }
-  // Nothing within rho says "at least rho": with S_p beyond rho that is not far enough.
-  r.alpha = velocityScaling(std::isfinite(r.distance_m) ? r.distance_m : config_.rho_m, r.d_min_m, r.d_max_m);
   return r;
 }
 

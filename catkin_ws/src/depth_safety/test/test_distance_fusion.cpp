@@ -32,17 +32,6 @@ CameraSample sample(double stamp, double distance, double arrival, bool valid = 
 
 }  // namespace
 
-TEST(VelocityScaling, IsEquation10)
-{
-  EXPECT_DOUBLE_EQ(velocityScaling(0.0, 0.05, 0.25), 0.0);
-  EXPECT_DOUBLE_EQ(velocityScaling(0.05, 0.05, 0.25), 0.0);
-  EXPECT_DOUBLE_EQ(velocityScaling(0.15, 0.05, 0.25), 0.5);
-  EXPECT_DOUBLE_EQ(velocityScaling(0.25, 0.05, 0.25), 1.0);
-  EXPECT_DOUBLE_EQ(velocityScaling(0.3, 0.05, 0.25), 1.0);
-  EXPECT_DOUBLE_EQ(velocityScaling(INFINITY, 0.05, 0.25), 1.0);
-  EXPECT_DOUBLE_EQ(velocityScaling(NAN, 0.05, 0.25), 0.0) << "unknown is not far";
-}
-
 TEST(ProtectiveSeparation, IsTheConstantSpeedFormula)
 {
   SeparationConfig c;
@@ -66,14 +55,12 @@ TEST(DistanceFusion, MinimumOverWorkingCamerasSaysWhich)
   ASSERT_TRUE(r.valid);
   EXPECT_DOUBLE_EQ(r.distance_m, 0.12);
   EXPECT_EQ(r.camera, 1);
-  EXPECT_NEAR(r.alpha, (0.12 - 0.05) / 0.2, 1e-12);
   EXPECT_EQ(r.camera_used, (std::vector<bool>{ true, true }));
   // The right camera turns unhealthy: by default that is a camera-side fault (what only the
   // right camera sees is unwatched); the left camera's minimum is still given for display.
   f.onHealth(1, false, "frame rate 10 Hz", 0.02);
   r = f.fuse(0.03);
   EXPECT_FALSE(r.valid);
-  EXPECT_EQ(r.alpha, 0.0);
   EXPECT_DOUBLE_EQ(r.distance_m, 0.30);
   EXPECT_EQ(r.camera_used, (std::vector<bool>{ true, false }));
   ASSERT_EQ(r.reasons.size(), 2u);
@@ -104,7 +91,6 @@ TEST(DistanceFusion, NothingUsableIsInvalidNeverClear)
   DistanceFusion f(twoCameras());
   FusedResult r = f.fuse(0.0);
   EXPECT_FALSE(r.valid) << "no health, no samples";
-  EXPECT_EQ(r.alpha, 0.0);
   EXPECT_TRUE(std::isnan(r.distance_m));
   f.onHealth(0, true, "", 0.0);
   f.onHealth(1, true, "", 0.0);
@@ -117,7 +103,6 @@ TEST(DistanceFusion, NothingUsableIsInvalidNeverClear)
   ASSERT_TRUE(r.valid) << "both cameras see nothing within rho: that is a valid answer";
   EXPECT_TRUE(std::isinf(r.distance_m));
   EXPECT_EQ(r.camera, -1);
-  EXPECT_DOUBLE_EQ(r.alpha, 1.0);
   // Stale sample (steady time) and stale health.
   r = f.fuse(0.2);
   EXPECT_FALSE(r.valid);
@@ -243,7 +228,7 @@ TEST(DiscontinuityDetector, FrameResultsArrivingAfterNewerJointStatesStillCount)
 TEST(FusionConfig, RejectsBadValuesNamingThem)
 {
   FusionConfig c = twoCameras();
-  c.d_min_m = 0.3;
+  c.rho_m = 0.0;
   try
   {
     c.validate();
@@ -251,11 +236,8 @@ TEST(FusionConfig, RejectsBadValuesNamingThem)
   }
   catch (const std::invalid_argument& e)
   {
-    EXPECT_NE(std::string(e.what()).find("d_min_m"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("rho_m"), std::string::npos);
   }
-  c = twoCameras();
-  c.d_max_m = 0.6;
-  EXPECT_THROW(c.validate(), std::invalid_argument);
   c = twoCameras();
   c.cameras = { "a", "a" };
   EXPECT_THROW(c.validate(), std::invalid_argument);
@@ -264,23 +246,13 @@ TEST(FusionConfig, RejectsBadValuesNamingThem)
   EXPECT_THROW(DistanceFusion f(c), std::invalid_argument);
 }
 
-TEST(DistanceFusion, ProtectiveDistanceRaisesDMinWhenEnabled)
+TEST(DistanceFusion, ProtectiveDistanceIsAlwaysComputed)
 {
   FusionConfig c = twoCameras();
   c.rho_m = 1.0;
-  DistanceFusion off(c);
-  off.onRobotSpeed(0.25);
-  EXPECT_DOUBLE_EQ(off.fuse(0.0).d_min_m, 0.05);
-  EXPECT_GT(off.fuse(0.0).protective_distance_m, 0.7) << "always computed";
-  c.separation.use_for_d_min = true;
-  DistanceFusion on(c);
-  on.onRobotSpeed(0.25);
-  on.onHealth(0, true, "", 0.0);
-  on.onHealth(1, true, "", 0.0);
-  on.onSample(0, sample(1.0, 0.6, 0.0));
-  const FusedResult r = on.fuse(0.0);
-  EXPECT_DOUBLE_EQ(r.d_min_m, r.protective_distance_m);
-  EXPECT_EQ(r.alpha, 0.0) << "0.6 m is inside S_p";
+  DistanceFusion f(c);
+  f.onRobotSpeed(0.25);
+  EXPECT_DOUBLE_EQ(f.fuse(0.0).protective_distance_m, protectiveSeparation(c.separation, 0.25)) << "at the robot's speed";
 }
 
 TEST(JointHistory, InterpolatesAndRefusesWhatItCannotKnow)

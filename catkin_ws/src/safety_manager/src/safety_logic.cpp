@@ -139,6 +139,13 @@ std::string seconds(double s)
   o << s << " s";
   return o.str();
 }
+
+std::string metres(double m)
+{
+  std::ostringstream o;
+  o << m << " m";
+  return o.str();
+}
 }  // namespace
 
 SafetyLogic::SafetyLogic(const SafetyConfig& config, const std::optional<PersistedState>& previous) : config_(config)
@@ -161,6 +168,15 @@ SafetyLogic::SafetyLogic(const SafetyConfig& config, const std::optional<Persist
                    : cause.empty()                                             ? kRestoredPrefix + "(no cause recorded)"
                                                                                : kRestoredPrefix + cause;
   }
+}
+
+double velocityScaling(double d, double d_min, double d_max)
+{
+  if (std::isnan(d) || d <= d_min)
+    return 0.0;
+  if (d > d_max)
+    return 1.0;
+  return (d - d_min) / (d_max - d_min);
 }
 
 void SafetyLogic::onDistance(const DistanceInput& input, double now_steady_s, double now_data_s)
@@ -281,7 +297,7 @@ struct SafetyLogic::Faults
   };
   std::vector<std::string> camera;   // the depth channel cannot be trusted
   std::vector<std::string> scanner;  // the scanners cannot be trusted
-  std::vector<std::string> other;    // cell I/O missing: a protective stop until it is back
+  std::vector<std::string> other;    // cell I/O missing or a configuration mismatch: a protective stop until it is gone
   Flag person;     // the scanners see someone in the cabin (the protective zone included)
   Flag intrusion;  // the scanners see someone in the protective zone
   Flag door_open;  // a door open, or the doors unknown (cell I/O missing)
@@ -317,6 +333,11 @@ SafetyLogic::Faults SafetyLogic::rawFaults(double now_s) const
       f.camera.push_back("distance discontinuity (calibration or filter fault)");
     else if (std::isnan(distance_->distance_m))
       f.camera.push_back("distance is NaN");
+    else if (!(distance_->rho_m > config_.d_max_m + config_.hysteresis_m))
+      f.other.push_back("configuration mismatch: the depth pipeline watches " + metres(distance_->rho_m) +
+                        " around the robot (its rho_m), not beyond d_max_m plus hysteresis_m " +
+                        metres(config_.d_max_m + config_.hysteresis_m) +
+                        ": a person between them would read as nobody, and full speed could never resume");
   }
   if (stale("joint states", joints_at_, config_.joint_states, f.camera) && !joint_problem_.empty())  // the virtual robot is unknown
     f.camera.back() += "; the latest refused: " + joint_problem_;
@@ -372,7 +393,7 @@ SafetyLogic::Faults SafetyLogic::faults(double now_s)
   };
   hold(f.camera, camera_held_, "camera-side fault");
   hold(f.scanner, scanner_held_, "scanner fault");
-  hold(f.other, other_held_, "cell I/O fault");
+  hold(f.other, other_held_, "cell I/O or configuration fault");
   auto hold_flag = [&](Faults::Flag& flag, Held& h, const char* what) {
     flag.held = update(h, flag.now, now_s);
     if (flag.held && !flag.now)
@@ -483,6 +504,13 @@ double SafetyLogic::dMin() const
   return std::max(config_.d_min_m, fused);
 }
 
+double SafetyLogic::seenDistance() const
+{
+  // Nothing within rho says "at least rho", not "nothing anywhere": with d_min raised to S_p
+  // beyond rho, that is not far enough.
+  return distance_ ? std::min(distance_->distance_m, distance_->rho_m) : std::numeric_limits<double>::quiet_NaN();
+}
+
 double SafetyLogic::dMax() const { return std::max(config_.d_max_m, dMin()); }
 
 bool SafetyLogic::requestStart(double now_s, std::string* why)
@@ -590,7 +618,7 @@ Decision SafetyLogic::evaluate(double now_s)
         level_ = Level::Stop;
         clear_since_ = -1.0;
       }
-      const double dist = distance_->distance_m;
+      const double dist = seenDistance();
       const Level target = dist <= dMin() ? Level::Stop : dist <= dMax() ? Level::Reduced : Level::Full;
       if (target >= level_)
       {
@@ -625,7 +653,7 @@ Decision SafetyLogic::evaluate(double now_s)
       if (level_ == Level::Full)
         person_hold_ = false;
       if (level_ == Level::Reduced && config_.continuous_scaling)
-        scaling = std::clamp(distance_->alpha, 0.0, 1.0);
+        scaling = velocityScaling(dist, dMin(), dMax());
     }
     else
     {
@@ -649,7 +677,7 @@ Decision SafetyLogic::evaluate(double now_s)
     if (camera_fault)  // (with a person it latched above)
       add_cap(config_.collaborative_cap_mm_s, "camera-side fault, the scanners see an empty cell: collaborative cap");
     if (!camera_fault && level_ == Level::Reduced && !config_.continuous_scaling)
-      add_cap(config_.v_slow_mm_s, distance_ && distance_->distance_m <= dMax()
+      add_cap(config_.v_slow_mm_s, distance_ && seenDistance() <= dMax()
                                        ? "a person within d_max"
                                        : "resuming: the distance must stay above d_max plus the hysteresis for the dwell time");
     if (held_reduced)
@@ -672,7 +700,7 @@ Decision SafetyLogic::evaluate(double now_s)
       stop = "a person was within d_min when the camera-side fault began: stopped until the distance is back and clear";
     else if (!camera_fault && level_ == Level::Stop)
       stop = !distance_ ? "no distance yet"
-             : distance_->distance_m <= dMin()
+             : seenDistance() <= dMin()
                  ? "a person within d_min"
                  : "resuming: the distance must stay above d_min plus the hysteresis for the dwell time";
     if (!stop.empty())

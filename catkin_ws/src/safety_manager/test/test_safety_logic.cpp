@@ -33,6 +33,7 @@ struct Cell
   double distance = 1.0;
   bool distance_valid = true, discontinuity = false;
   double fused_d_min = 0.0;  // the fusion's d_min in force (S_p with use_for_d_min)
+  double rho = 0.5;          // the fusion's surveillance half side
   std::size_t persons = 0;
   bool protective = false, scanners_ok = true, doors_closed = true, estop = false, spindle = false;
   bool feed_distance = true, feed_scanners = true, feed_cell = true, feed_joints = true;
@@ -58,7 +59,7 @@ struct Cell
       d.stamp_s = t;  // data time = steady time here
       d.valid = distance_valid;
       d.distance_m = distance;
-      d.alpha = std::clamp((distance - config.d_min_m) / (config.d_max_m - config.d_min_m), 0.0, 1.0);
+      d.rho_m = rho;
       d.discontinuity = discontinuity;
       d.d_min_m = fused_d_min;
       logic.onDistance(d, t, t);
@@ -300,7 +301,6 @@ TEST(SafetyLogic, TheResumeDwellCountsInDataTime)
     in.stamp_s = data;
     in.valid = true;
     in.distance_m = distance;
-    in.alpha = 1.0;
     c.logic.onDistance(in, c.t, data);
     c.logic.onScanners({ true, 0, false, {} }, c.t);
     c.logic.onCell({ true, false, false }, c.t);
@@ -344,7 +344,6 @@ TEST(SafetyLogic, AStopLastsMinStopSEvenWhenTheDataRunAhead)
     in.stamp_s = data;
     in.valid = true;
     in.distance_m = distance;
-    in.alpha = 1.0;
     c.logic.onDistance(in, c.t, data);
     c.logic.onScanners({ true, 0, false, {} }, c.t);
     c.logic.onCell({ true, false, false }, c.t);
@@ -365,6 +364,17 @@ TEST(SafetyLogic, AStopLastsMinStopSEvenWhenTheDataRunAhead)
   }
 }
 
+TEST(VelocityScaling, IsEquation10)
+{
+  EXPECT_DOUBLE_EQ(velocityScaling(0.0, 0.05, 0.25), 0.0);
+  EXPECT_DOUBLE_EQ(velocityScaling(0.05, 0.05, 0.25), 0.0);
+  EXPECT_DOUBLE_EQ(velocityScaling(0.15, 0.05, 0.25), 0.5);
+  EXPECT_DOUBLE_EQ(velocityScaling(0.25, 0.05, 0.25), 1.0);
+  EXPECT_DOUBLE_EQ(velocityScaling(0.3, 0.05, 0.25), 1.0);
+  EXPECT_DOUBLE_EQ(velocityScaling(INFINITY, 0.05, 0.25), 1.0);
+  EXPECT_DOUBLE_EQ(velocityScaling(NAN, 0.05, 0.25), 0.0) << "unknown is not far";
+}
+
 TEST(SafetyLogic, ContinuousScalingUsesAlpha)
 {
   SafetyConfig config = Cell::instantStart();
@@ -376,6 +386,44 @@ TEST(SafetyLogic, ContinuousScalingUsesAlpha)
   EXPECT_EQ(d.state, "REDUCED_SPEED");
   EXPECT_NEAR(d.scaling, 0.5, 1e-9) << "eq. 10 half-way between d_min and d_max";
   EXPECT_EQ(d.limit_mm_s, 250.0) << "only the speed limitation caps it";
+}
+
+TEST(SafetyLogic, NothingWithinRhoIsRhoNotFar)
+{
+  // The fusion saw nothing within rho = 0.5 m while S_p (0.8 m) raises d_min beyond it (a
+  // configuration that should have rho beyond S_p): the
+  // distance is "at least 0.5 m", which is inside d_min.
+  Cell c;
+  c.start();
+  c.fused_d_min = 0.8;
+  c.distance = INFINITY;
+  EXPECT_EQ(c.step().state, "PROTECTIVE_STOP");
+  c.fused_d_min = 0.0;
+  for (int i = 0; i < 40; ++i)
+    c.step();
+  EXPECT_EQ(c.step().state, "FULL_SPEED") << "rho 0.5 m is beyond d_max 0.25 m";
+}
+
+TEST(SafetyLogic, ARhoBelowDMaxIsAConfigurationFault)
+{
+  // d_max belongs to the safety manager, rho to the depth pipeline: should the two files
+  // disagree (rho 0.2 m, d_max 0.25 m), a person at 0.22 m would read as nobody.
+  Cell c;
+  c.start();
+  c.rho = 0.2;
+  c.distance = INFINITY;
+  const Decision d = c.step();
+  EXPECT_EQ(d.state, "PROTECTIVE_STOP");
+  EXPECT_NE(d.rule.find("configuration mismatch"), std::string::npos) << d.rule;
+  EXPECT_NE(d.rule.find("0.2 m"), std::string::npos) << d.rule;
+  c.rho = 0.28;
+  c.step();
+  EXPECT_NE(c.step().rule.find("configuration mismatch"), std::string::npos)
+      << "up to d_max plus the hysteresis: full speed could never resume";
+  c.rho = 0.29;
+  for (int i = 0; i < 60; ++i)
+    c.step();
+  EXPECT_EQ(c.step().state, "FULL_SPEED") << "rho beyond d_max plus the hysteresis (0.28 m)";
 }
 
 TEST(SafetyLogic, ConflictingChannelsTheStricterWins)
@@ -824,7 +872,6 @@ TEST(SafetyLogic, AFutureStampedDistanceNeverAdvancesTheDwell)
   future.stamp_s = c.t + 100.0;
   future.valid = true;
   future.distance_m = 1.0;
-  future.alpha = 1.0;
   c.logic.onDistance(future, c.t, c.t);
   c.logic.onScanners({ true, 0, false, {} }, c.t);
   c.logic.onCell({ true, false, false }, c.t);
@@ -858,7 +905,6 @@ TEST(SafetyLogic, ADistanceStampGoingBackIsInvalidUnlessTheDataClockWentBackToo)
     in.stamp_s = stamp;
     in.valid = true;
     in.distance_m = 1.0;
-    in.alpha = 1.0;
     c.logic.onDistance(in, c.t, clock);
     c.logic.onScanners({ true, 0, false, {} }, c.t);
     c.logic.onCell({ true, false, false }, c.t);
@@ -1059,6 +1105,7 @@ TEST(SafetyLogic, TheFusionsProtectiveDistanceRaisesDMinWhenItIsInForce)
   // at 0.6 m must stop the robot, although the configured d_min (0.05 m) and d_max (0.25 m) alone
   // would give full speed.
   Cell c;
+  c.rho = 1.0;  // the fusion's rho beyond S_p (as the configuration must then have it)
   c.distance = 0.6;
   c.start();
   EXPECT_EQ(c.run(0.3).state, "FULL_SPEED") << "without S_p in force";

@@ -197,7 +197,6 @@ TEST(DistanceContract, WithoutAFrameEveryJointStateIsInvalid)
   }
   ASSERT_TRUE(h.fused());
   EXPECT_FALSE(h.fused()->valid);
-  EXPECT_EQ(h.fused()->alpha, 0.0);
 }
 
 TEST(DistanceContract, KnownGeometryPerFrameAndPerJointState)
@@ -250,7 +249,8 @@ TEST(DistanceContract, KnownGeometryPerFrameAndPerJointState)
   ASSERT_TRUE(fused) << "no valid fused distance";
   EXPECT_NEAR(fused->distance_m, kExpected, 1e-6);
   EXPECT_EQ(fused->camera, kCamera);
-  EXPECT_NEAR(fused->alpha, (kExpected - 0.05) / 0.2, 1e-6);
+  EXPECT_DOUBLE_EQ(fused->rho_m, 0.5) << "the configuration's rho, for the safety manager's check";
+  EXPECT_EQ(fused->config_hash.size(), 32u) << "the depth pipeline's configuration hash";
   // Once the camera's distances stop, the fused distance goes invalid by itself (steady time).
   ros::WallDuration(0.3).sleep();
   ASSERT_TRUE(h.fused());

@@ -98,7 +98,7 @@ private:
         d.header.stamp = now;
         d.valid = true;
         d.distance_m = 1.0;
-        d.alpha = 1.0;
+        d.rho_m = 1.5;
         distance_tx_.publish(d);
       }
       if (scanners && tick % 6 == 0)
@@ -141,6 +141,7 @@ struct Recorder
   std::mutex mutex;
   std::vector<std::string> states;  // on change
   std::vector<StateSample> all;     // every state message
+  cell_msgs::SafetyStateConstPtr last_state;
   std::vector<cell_msgs::SafetyEvent> events;
   std::vector<std::string> log_lines;
   std::vector<std::string> plain_command_callers;  // callerids of plain safety/command messages
@@ -158,6 +159,7 @@ struct Recorder
       if (states.empty() || states.back() != m->state)
         states.push_back(m->state);
       all.push_back({ ros::WallTime::now(), m->state, m->communication_active != 0 });
+      last_state = m;
     });
     event_sub = nh.subscribe<cell_msgs::SafetyEvent>("safety/events", 100, [this](const cell_msgs::SafetyEventConstPtr& m) {
       std::lock_guard<std::mutex> lock(mutex);
@@ -557,6 +559,52 @@ TEST(SafetyManagerContract, ABadConfigurationRefusesToLoadNamingTheParameter)
       },
       5.0))
       << "no log message names d_min_m";
+}
+
+TEST(SafetyManagerContract, AMisspeltKeyRefusesToLoadNamingIt)
+{
+  std::string data_dir, key_file;
+  ros::param::get("~data_dir", data_dir);
+  ros::param::get("/safety_manager/key_file", key_file);
+  // Good values, one key misspelt inside a map, as a hand-edited safety_manager.yaml would give.
+  XmlRpc::XmlRpcValue inputs;
+  inputs["distance"]["max_age_s"] = 0.15;
+  inputs["scaners"]["max_age_s"] = 0.15;
+  ros::param::set("/misspelt_safety_manager/inputs", inputs);
+  ros::param::set("/misspelt_safety_manager/key_file", key_file);
+  ros::param::set("/misspelt_safety_manager/event_log_file", data_dir + "/misspelt_safety_events.log");
+  ros::param::set("/misspelt_safety_manager/state_file", data_dir + "/misspelt_safety_state");
+  nodelet::NodeletLoad load;
+  load.request.name = "/misspelt_safety_manager";
+  load.request.type = "safety_manager/SafetyManager";
+  ASSERT_TRUE(ros::service::waitForService("/safety_manager_host/load_nodelet", ros::Duration(10.0)));
+  const bool called = ros::service::call("/safety_manager_host/load_nodelet", load);
+  EXPECT_FALSE(called && load.response.success) << "a misspelt key was accepted";
+  const std::string expected = "unknown parameter ~inputs/scaners (did you mean ~inputs/scanners?)";
+  Recorder& r = *recorder;
+  EXPECT_TRUE(r.waitFor(
+      [&] {
+        for (const auto& l : r.log_lines)
+          if (l.find(expected) != std::string::npos)
+            return true;
+        return false;
+      },
+      5.0))
+      << "no log message says '" << expected << "'";
+}
+
+TEST(SafetyManagerContract, TheStateCarriesTheConfigurationHashes)
+{
+  Recorder& r = *recorder;
+  ASSERT_TRUE(r.waitFor([&] { return r.last_state != nullptr; }, 5.0));  // (waitFor holds the mutex)
+  cell_msgs::SafetyStateConstPtr s;
+  {
+    std::lock_guard<std::mutex> lock(r.mutex);
+    s = r.last_state;
+  }
+  EXPECT_EQ(s->config_hash.size(), 32u) << "'" << s->config_hash << "'";
+  EXPECT_DOUBLE_EQ(s->d_min_m, 0.05);
+  EXPECT_DOUBLE_EQ(s->d_max_m, 0.25);
 }
 
 int main(int argc, char** argv)

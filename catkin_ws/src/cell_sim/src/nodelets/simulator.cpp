@@ -42,6 +42,7 @@
 #include <thread>
 
 #include "safety_channel/ros_channel.h"
+#include "safety_channel/ros_params.h"
 
 #include <sys/resource.h>
 #include <sys/syscall.h>
@@ -201,6 +202,19 @@ private:
   {
     ros::NodeHandle& nh = getNodeHandle();
     ros::NodeHandle& pnh = getPrivateNodeHandle();
+    try
+    {
+      // A misspelt key refuses to start, naming it (the files are parsed strictly by their readers).
+      safety_channel::refuseUnknownParameters(
+          pnh, getName(),
+          { "scenario_file", "sensors_file", "nice", "realtime", "lockstep", "lockstep_timeout_s", "exit_at_end",
+            "robot_without_safety", "clock_start_s", "status_period_s", "lockstep_ack_topics", "fault_file", "speed_senders",
+            "telegram_max_age_s", "program_senders", "thresholds_file", "qa_model_file", "key_file" });
+    }
+    catch (const std::invalid_argument& e)
+    {
+      fail(e.what());
+    }
     std::string scenario_file, sensors_file, description;
     if (!pnh.getParam("scenario_file", scenario_file))
       fail("parameter ~scenario_file is required");

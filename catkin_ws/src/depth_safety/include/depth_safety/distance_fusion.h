@@ -14,10 +14,6 @@
 namespace depth_safety
 {
 
-/// Eq. 10: 0 at or below d_min, (d - d_min) / (d_max - d_min) up to d_max, 1 beyond (also for
-/// +inf, nothing in the surveillance region). NaN distance gives 0.
-double velocityScaling(double distance_m, double d_min_m, double d_max_m);
-
 /// ISO/TS 15066 speed and separation monitoring, constant-speed form:
 /// S_p = v_h (T_R + T_S) + v_r T_R + B + C + Z_d + Z_r, with B = v_r T_S / 2 (constant deceleration).
 struct SeparationConfig
@@ -103,11 +99,10 @@ struct FusionConfig
   bool require_all_cameras = true;
   double max_sample_age_s = 0.1;     ///< steady seconds a camera's distance stays usable
   double max_health_age_s = 0.5;     ///< steady seconds a health report stays usable
-  double d_min_m = 0.05, d_max_m = 0.25;  ///< eq. 10
-  double rho_m = 0.5;
+  double rho_m = 0.5;  ///< the cameras' distances saturate here (eq. 8); d_min and d_max are the safety manager's
   SeparationConfig separation;
   DiscontinuityConfig discontinuity;
-  void validate() const;  ///< d_min < d_max <= rho, ages > 0, cameras non-empty and distinct
+  void validate() const;  ///< rho > 0, ages > 0, cameras non-empty and distinct
 };
 
 struct FusedResult
@@ -119,8 +114,7 @@ struct FusedResult
   int camera = -1;       ///< index in FusionConfig::cameras
   Eigen::Vector3d robot_point = Eigen::Vector3d::Zero(), obstacle_point = Eigen::Vector3d::Zero();
   std::string robot_link;
-  double alpha = 0.0;
-  double d_min_m = 0.0, d_max_m = 0.0, protective_distance_m = 0.0;
+  double protective_distance_m = 0.0;  ///< ISO/TS 15066 S_p at the robot's speed
   bool discontinuity = false;
   std::string discontinuity_reason;
   std::vector<bool> camera_used;
@@ -137,7 +131,7 @@ public:
   /// The answer now: min over cameras whose health is ok and fresh and whose latest sample is
   /// valid and fresh. A camera with a discontinuity stays in the minimum (the stricter value)
   /// and raises the flag. No usable camera, or (require_all_cameras) one not usable: invalid
-  /// (alpha 0), never "clear"; the minimum of the working ones is still given for display.
+  /// never "clear"; the minimum of the working ones is still given for display.
   FusedResult fuse(double steady_now_s) const;
   const FusionConfig& config() const { return config_; }
   const CameraSample& latest(std::size_t camera) const { return cameras_.at(camera).sample; }

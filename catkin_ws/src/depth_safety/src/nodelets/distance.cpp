@@ -75,58 +75,29 @@ private:
   {
     ros::NodeHandle& nh = getNodeHandle();
     ros::NodeHandle& pnh = getPrivateNodeHandle();
-    std::string description, occlusion;
-    RobotPartsParams robot;
-    if (!pnh.getParam("camera", camera_))
-      fail("parameter ~camera is required");
-    pnh.param<std::string>("fixed_frame", fixed_frame_, "cell");
-    robot.read(pnh);
-    pnh.param("rho_m", config_.rho_m, config_.rho_m);
-    pnh.param<std::string>("occlusion", occlusion, toString(config_.occlusion));
-    double max_obstacle_depth = obstacle_config_.max_depth_m, tolerance = obstacle_config_.neighbour_tolerance_m;
-    pnh.param("max_obstacle_depth_m", max_obstacle_depth, max_obstacle_depth);
-    pnh.param("min_neighbours", obstacle_config_.min_neighbours, obstacle_config_.min_neighbours);
-    pnh.param("neighbour_tolerance_m", tolerance, tolerance);
-    pnh.param("fill_invalid_px", obstacle_config_.fill_invalid_px, obstacle_config_.fill_invalid_px);
-    pnh.param("max_frame_age_s", max_frame_age_s_, 0.1);
-    pnh.param("max_joint_extrapolation_s", max_extrapolation_s_, 0.02);
-    pnh.param("recompute_on_joint_states", recompute_on_joints_, true);
-    pnh.param<std::string>("optical_frame", optical_frame_, camera_ + "_depth_optical_frame");
-    double max_future = 0.1;
-    pnh.param("max_future_stamp_s", max_future, max_future);
-    if (!(max_future > 0.0 && max_future <= 1.0))
-      fail("parameter ~max_future_stamp_s must be in (0, 1] s");
-    if (optical_frame_.empty())
-      fail("parameter ~optical_frame must not be empty");
+    std::string description;
+    const DepthSafetyConfig config = readDepthNodeletConfig(
+        pnh, getName(), config_hash_, [this](cell_model::ConfigReader& r) { readCameraKeys(r, camera_, optical_frame_); });
+    fixed_frame_ = config.fixed_frame;
+    config_ = config.distance;
+    obstacle_config_ = config.obstacles;
+    max_frame_age_s_ = config.max_frame_age_s;
+    max_extrapolation_s_ = config.max_joint_extrapolation_s;
+    recompute_on_joints_ = config.recompute_on_joint_states;
+    const double max_future = config.max_future_stamp_s;
     frame_stamps_ = StampCheck(max_future);
     // A joint state older than the newest is a fault (the history then starts afresh with the
     // next one, as after a looping bag).
     joint_stamps_ = StampCheck(max_future, 0.0);
     io_stamps_ = StampCheck(max_future, std::numeric_limits<double>::infinity(), true);  // a state, often latched without a stamp
-    tools_ = robot.tools;
+    tools_ = config.tools;
     faults_ = InputFaults({ kFrame, kJoints, kIO });
-    obstacle_config_.max_depth_m = static_cast<float>(max_obstacle_depth);
-    obstacle_config_.neighbour_tolerance_m = static_cast<float>(tolerance);
-    if (!(max_frame_age_s_ > 0.0 && max_frame_age_s_ <= 1.0))
-      fail("parameter ~max_frame_age_s must be in (0, 1] s");
-    if (!(max_extrapolation_s_ >= 0.0 && max_extrapolation_s_ < 1.0))
-      fail("parameter ~max_joint_extrapolation_s must be in [0, 1)");
-    try
-    {
-      config_.occlusion = occlusionFromString(occlusion);
-      config_.validate();
-      obstacle_config_.validate();
-    }
-    catch (const std::invalid_argument& e)
-    {
-      fail(std::string("parameter ~") + e.what());
-    }
     if (!nh.getParam("robot_description", description))
       fail("parameter /robot_description is missing");
     try
     {
       const auto model = cell_model::CellModel::fromString(description);
-      parts_ = std::make_unique<RobotParts>(model, model.subtreeLinks(robot.root_link), robot.tools, robot.mount_link);
+      parts_ = std::make_unique<RobotParts>(model, model.subtreeLinks(config.robot_root_link), config.tools, config.tool_mount_link);
     }
     catch (const std::exception& e)
     {
@@ -169,6 +140,7 @@ private:
 
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& status)
   {
+    status.add("configuration hash", config_hash_);
     std::lock_guard<std::mutex> lock(mutex_);
     const std::vector<std::string> recent = faults_.recent(steadyNow(), kRecentFaultS);
     std::string summary;
@@ -479,6 +451,7 @@ private:
   using Sync = message_filters::TimeSynchronizer<sensor_msgs::Image, sensor_msgs::Image, sensor_msgs::Image, sensor_msgs::CameraInfo>;
   std::unique_ptr<Sync> sync_;
   std::unique_ptr<diagnostic_updater::Updater> updater_;
+  std::string config_hash_;  // of config/depth_safety.yaml as in force (the same in every nodelet of the pipeline)
   ros::SteadyTimer diagnostics_timer_;
 
   // Everything below is guarded by mutex_.

@@ -1,5 +1,5 @@
-// DistanceFusion: the minimum distance over the working inner cameras, the velocity scaling of
-// eq. 10, the ISO/TS 15066 protective separation distance and the discontinuity check
+// DistanceFusion: the minimum distance over the working inner cameras, the ISO/TS 15066
+// protective separation distance and the discontinuity check
 // (section 6.3), for the safety manager; rviz markers of the closest pair and the surveillance
 // region.
 //
@@ -26,6 +26,7 @@
 
 #include <cell_msgs/CameraDistance.h>
 #include <cell_msgs/FusedDistance.h>
+#include <cell_msgs/SafetyState.h>
 #include <cell_msgs/RobotStatus.h>
 #include <cell_msgs/SensorHealth.h>
 #include <diagnostic_updater/diagnostic_updater.h>
@@ -83,56 +84,25 @@ private:
   {
     ros::NodeHandle& nh = getNodeHandle();
     ros::NodeHandle& pnh = getPrivateNodeHandle();
-    FusionConfig c;
-    c.cameras = { "kinect_inner_left", "kinect_inner_right" };
-    pnh.param("cameras", c.cameras, c.cameras);
-    pnh.param("require_all_cameras", c.require_all_cameras, c.require_all_cameras);
-    pnh.param("d_min_m", c.d_min_m, c.d_min_m);
-    pnh.param("d_max_m", c.d_max_m, c.d_max_m);
-    pnh.param("rho_m", c.rho_m, c.rho_m);
-    pnh.param("max_sample_age_s", c.max_sample_age_s, c.max_sample_age_s);
-    pnh.param("max_health_age_s", c.max_health_age_s, c.max_health_age_s);
-    pnh.param("separation/use_for_d_min", c.separation.use_for_d_min, c.separation.use_for_d_min);
-    pnh.param("separation/human_speed_mps", c.separation.human_speed_mps, c.separation.human_speed_mps);
-    pnh.param("separation/reaction_time_s", c.separation.reaction_time_s, c.separation.reaction_time_s);
-    pnh.param("separation/stopping_time_s", c.separation.stopping_time_s, c.separation.stopping_time_s);
-    pnh.param("separation/intrusion_m", c.separation.intrusion_m, c.separation.intrusion_m);
-    pnh.param("separation/sensing_uncertainty_m", c.separation.sensing_uncertainty_m, c.separation.sensing_uncertainty_m);
-    pnh.param("separation/robot_uncertainty_m", c.separation.robot_uncertainty_m, c.separation.robot_uncertainty_m);
-    pnh.param("discontinuity/max_rate_mps", c.discontinuity.max_rate_mps, c.discontinuity.max_rate_mps);
-    pnh.param("discontinuity/tolerance_m", c.discontinuity.tolerance_m, c.discontinuity.tolerance_m);
-    pnh.param("discontinuity/hold_s", c.discontinuity.hold_s, c.discontinuity.hold_s);
-    pnh.param("discontinuity/occlusion_margin_m", c.discontinuity.occlusion_margin_m, c.discontinuity.occlusion_margin_m);
-    double min_rate = 50.0, marker_rate = 10.0, max_future = 0.1, max_back = 0.2;
-    pnh.param("min_rate_hz_fused", min_rate, min_rate);
-    pnh.param("marker_rate_hz", marker_rate, marker_rate);
-    pnh.param<std::string>("fixed_frame", fixed_frame_, "cell");
-    pnh.param("max_future_stamp_s", max_future, max_future);
-    pnh.param("max_stamp_step_back_s", max_back, max_back);
-    std::string receiver;
-    pnh.param<std::string>("telegram_receiver", receiver, "/safety_manager");
-    if (!(max_future > 0.0 && max_future <= 1.0))
-      fail("parameter ~max_future_stamp_s must be in (0, 1] s");
-    // A frame's result comes after results for newer joint states, which are at most the
-    // Distance nodelet's max_frame_age_s (0.1 s) newer than the frame before: that is no fault.
-    if (!(max_back > 0.0 && max_back <= 1.0))
-      fail("parameter ~max_stamp_step_back_s must be in (0, 1] s");
-    if (receiver.empty())
-      fail("parameter ~telegram_receiver must name the safety manager's nodelet");
-    if (!(min_rate > 0.0 && min_rate <= 1000.0))
-      fail("parameter ~min_rate_hz_fused must be in (0, 1000]");
-    if (!(marker_rate > 0.0 && marker_rate <= 100.0))
-      fail("parameter ~marker_rate_hz must be in (0, 100]");
-    marker_period_s_ = 1.0 / marker_rate;
-    period_s_ = 1.0 / min_rate;
+    std::string receiver = "/safety_manager";
+    const DepthSafetyConfig config = readDepthNodeletConfig(pnh, getName(), config_hash_, [&](cell_model::ConfigReader& r) {
+      r.getNonEmpty("telegram_receiver", receiver);
+      r.allow("key_file");
+    });
+    const FusionConfig& c = config.fusion;
+    const double min_rate = config.min_rate_hz_fused, marker_rate = config.marker_rate_hz, max_future = config.max_future_stamp_s,
+                 max_back = config.max_stamp_step_back_s;
+    fixed_frame_ = config.fixed_frame;
     try
     {
       fusion_ = std::make_unique<DistanceFusion>(c);
     }
     catch (const std::invalid_argument& e)
     {
-      fail(std::string("parameter ~") + e.what());
+      fail(e.what());
     }
+    marker_period_s_ = 1.0 / marker_rate;
+    period_s_ = 1.0 / min_rate;
     safety_channel::Key key;
     try
     {
@@ -167,12 +137,19 @@ private:
       subs_.push_back(nh.subscribe<cell_msgs::SensorHealth>(c.cameras[i] + "/health", 10, on_health));
     }
     subs_.push_back(nh.subscribe("robot/status", 10, &DistanceFusionNodelet::onStatus, this));
+    // For the markers' colours only: the thresholds are the safety manager's.
+    boost::function<void(const cell_msgs::SafetyStateConstPtr&)> on_state = [this](const cell_msgs::SafetyStateConstPtr& m) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      display_d_min_m_ = m->d_min_m;
+      display_d_max_m_ = m->d_max_m;
+    };
+    subs_.push_back(nh.subscribe<cell_msgs::SafetyState>("safety/state", 2, on_state));
     updater_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh);
     updater_->setHardwareID("inner cameras");
     updater_->add("depth distance fusion", this, &DistanceFusionNodelet::diagnose);
     timer_ = nh.createSteadyTimer(ros::WallDuration(1.0 / min_rate), [this](const ros::SteadyTimerEvent&) { onTimer(); });
-    NODELET_INFO("distance fusion over %zu cameras: d_min %.3f m, d_max %.3f m, S_p %s", c.cameras.size(), c.d_min_m, c.d_max_m,
-                 c.separation.use_for_d_min ? "raises d_min" : "computed, not used");
+    NODELET_INFO("distance fusion over %zu cameras: rho %.3f m, S_p %s", c.cameras.size(), c.rho_m,
+                 c.separation.use_for_d_min ? "raises the safety manager's d_min" : "computed, not used");
   }
 
   [[noreturn]] void fail(const std::string& why) { failStartup(getName(), why); }
@@ -370,7 +347,6 @@ private:
     {
       // d_min in force comes from S_p at the robot's speed, which is not known now.
       r.valid = false;
-      r.alpha = 0.0;
       r.reasons.push_back("robot status rejected (S_p raises d_min): " + status_problem_);
     }
     last_publish_steady_ = now;
@@ -386,9 +362,8 @@ private:
     out->robot_point = tf2::toMsg(r.robot_point);
     out->obstacle_point = tf2::toMsg(r.obstacle_point);
     out->robot_link = r.robot_link;
-    out->alpha = r.alpha;
-    out->d_min_m = r.d_min_m;
-    out->d_max_m = r.d_max_m;
+    out->rho_m = fusion_->config().rho_m;
+    out->config_hash = config_hash_;
     out->protective_distance_m = r.protective_distance_m;
     out->protective_distance_in_use = fusion_->config().separation.use_for_d_min;
     out->tcp_speed_mm_s = fusion_->tcpSpeedMps() * 1e3;
@@ -432,11 +407,13 @@ private:
       m.type = type;
       m.action = pair ? visualization_msgs::Marker::ADD : visualization_msgs::Marker::DELETE;
       m.pose.orientation.w = 1.0;
-      // Red at or below d_min, orange up to d_max, green beyond.
-      const bool stop = r.distance_m <= r.d_min_m, slow = r.distance_m <= r.d_max_m;
-      m.color.r = stop || slow ? 1.0f : 0.1f;
-      m.color.g = stop ? 0.1f : (slow ? 0.6f : 0.9f);
-      m.color.b = 0.1f;
+      // Red at or below d_min, orange up to d_max, green beyond: the thresholds in force, as the
+      // safety manager last said (grey before it has).
+      const bool known = display_d_max_m_ > 0.0;
+      const bool stop = r.distance_m <= display_d_min_m_, slow = r.distance_m <= display_d_max_m_;
+      m.color.r = !known ? 0.6f : stop || slow ? 1.0f : 0.1f;
+      m.color.g = !known ? 0.6f : stop ? 0.1f : (slow ? 0.6f : 0.9f);
+      m.color.b = !known ? 0.6f : 0.1f;
       m.color.a = 1.0f;
       return m;
     };
@@ -463,8 +440,7 @@ private:
     text.pose.position.z += 0.1;
     text.scale.z = 0.08;
     char buf[96];
-    std::snprintf(buf, sizeof(buf), "%.3f m (%s) alpha %.2f", r.distance_m,
-                  r.camera >= 0 ? fusion_->config().cameras[r.camera].c_str() : "", r.alpha);
+    std::snprintf(buf, sizeof(buf), "%.3f m (%s)", r.distance_m, r.camera >= 0 ? fusion_->config().cameras[r.camera].c_str() : "");
     text.text = buf;
     array->markers.push_back(text);
     markers_pub_.publish(array);
@@ -482,8 +458,8 @@ private:
                                                               std::count(last_.camera_used.begin(), last_.camera_used.end(), true)) +
                                                               " camera(s)");
     stat.add("distance_m", last_.distance_m);
-    stat.add("alpha", last_.alpha);
-    stat.add("d_min_m", last_.d_min_m);
+    stat.add("rho_m", fusion_->config().rho_m);
+    stat.add("configuration hash", config_hash_);
     stat.add("protective_distance_m", last_.protective_distance_m);
     for (std::size_t i = 0; i < fusion_->config().cameras.size(); ++i)
       stat.add(fusion_->config().cameras[i] + ": jumps explained by occlusion", fusion_->occlusionJumps(i));
@@ -505,6 +481,8 @@ private:
 
   std::unique_ptr<DistanceFusion> fusion_;
   std::string fixed_frame_;
+  double display_d_min_m_ = 0.0, display_d_max_m_ = 0.0;  // from safety/state, for the markers
+  std::string config_hash_;  // of config/depth_safety.yaml as in force (the same in every nodelet of the pipeline)
   ros::Publisher pub_, markers_pub_;
   safety_channel::TelegramPublisher<cell_msgs::FusedDistance> telegram_;
   std::vector<ros::Subscriber> subs_;

@@ -15,6 +15,9 @@
 #include <cell_msgs/FusedDistance.h>
 #include <sensor_msgs/Image.h>
 
+#include "nodelet_common.h"
+#include "safety_channel/ros_params.h"
+
 #include <algorithm>
 #include <cstring>
 #include <boost/function.hpp>
@@ -63,6 +66,14 @@ private:
   {
     ros::NodeHandle& nh = getNodeHandle();
     ros::NodeHandle& pnh = getPrivateNodeHandle();
+    try
+    {
+      safety_channel::refuseUnknownParameters(pnh, getName(), { "cameras", "output_file", "warmup_s", "report_period_s" });
+    }
+    catch (const std::invalid_argument& e)
+    {
+      failStartup(getName(), e.what());
+    }
     cameras_ = { "kinect_inner_left", "kinect_inner_right" };
     pnh.param("cameras", cameras_, cameras_);
     pnh.param<std::string>("output_file", output_file_, "");

@@ -70,32 +70,11 @@ private:
   {
     ros::NodeHandle& nh = getNodeHandle();
     ros::NodeHandle& pnh = getPrivateNodeHandle();
-    if (!pnh.getParam("camera", camera_))
-      fail("parameter ~camera is required");
-    pnh.param<std::string>("optical_frame", optical_frame_, camera_ + "_depth_optical_frame");
-    double margin = config_.margin_m, max_depth = config_.max_depth_m, health_rate = 10.0,
-           background_margin = config_.background_margin_m, max_future = 0.1;
-    pnh.param("margin_m", margin, margin);
-    pnh.param("background_margin_m", background_margin, background_margin);
-    if (!(background_margin >= 0.0 && background_margin < 0.5))
-      fail("parameter ~background_margin_m must be in [0, 0.5) m");
-    pnh.param("max_depth_m", max_depth, max_depth);
-    pnh.param("min_rate_hz", health_config_.min_rate_hz, health_config_.min_rate_hz);
-    pnh.param("max_invalid_fraction", health_config_.max_invalid_fraction, health_config_.max_invalid_fraction);
-    pnh.param("max_age_s", health_config_.max_age_s, health_config_.max_age_s);
-    pnh.param("max_repeats", health_config_.max_repeats, health_config_.max_repeats);
-    pnh.param("health_rate_hz", health_rate, health_rate);
-    pnh.param("max_future_stamp_s", max_future, max_future);
-    if (!(margin >= 0.0 && margin < 0.5))
-      fail("parameter ~margin_m must be in [0, 0.5) m");
-    if (!(max_depth > 0.5 && max_depth < 20.0))
-      fail("parameter ~max_depth_m must be in (0.5, 20) m");
-    if (!(health_rate > 0.0))
-      fail("parameter ~health_rate_hz must be > 0");
-    if (!(max_future > 0.0 && max_future <= 1.0))
-      fail("parameter ~max_future_stamp_s must be in (0, 1] s");
-    if (optical_frame_.empty())
-      fail("parameter ~optical_frame must not be empty");
+    const DepthSafetyConfig config = readDepthNodeletConfig(
+        pnh, getName(), config_hash_, [this](cell_model::ConfigReader& r) { readCameraKeys(r, camera_, optical_frame_); });
+    const double health_rate = config.health_rate_hz, max_future = config.max_future_stamp_s;
+    config_ = config.filter;
+    health_config_ = config.health;
     try
     {
       health_ = std::make_unique<SensorHealthMonitor>(health_config_);
@@ -104,9 +83,6 @@ private:
     {
       fail(e.what());
     }
-    config_.margin_m = static_cast<float>(margin);
-    config_.background_margin_m = static_cast<float>(background_margin);
-    config_.max_depth_m = static_cast<float>(max_depth);
     // Stamps going back are the health monitor's to judge ("stamp went backwards").
     image_stamps_ = StampCheck(max_future);
     info_stamps_ = StampCheck(max_future);
@@ -353,6 +329,7 @@ private:
       summary += (summary.empty() ? "" : "; ") + reason;
     status.summary(r.ok ? diagnostic_msgs::DiagnosticStatus::OK : diagnostic_msgs::DiagnosticStatus::ERROR,
                    r.ok ? "healthy" : summary);
+    status.add("configuration hash", config_hash_);
     status.add("frame rate F (Hz)", r.rate_hz);
     status.add("invalid pixels n_B / pixels", r.invalid_fraction);
     status.add("age (s)", r.age_s);
@@ -370,6 +347,7 @@ private:
   std::string camera_, optical_frame_;
   RobotFilterConfig config_;
   HealthConfig health_config_;
+  std::string config_hash_;  // of config/depth_safety.yaml as in force (the same in every nodelet of the pipeline)
   std::unique_ptr<SensorHealthMonitor> health_;
   ros::Publisher filtered_pub_, health_pub_;
   message_filters::Subscriber<sensor_msgs::Image> real_sub_, virtual_sub_, background_sub_;

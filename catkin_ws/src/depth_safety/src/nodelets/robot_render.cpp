@@ -89,44 +89,28 @@ private:
     ros::NodeHandle& nh = getNodeHandle();
     ros::NodeHandle& pnh = getPrivateNodeHandle();
     std::string description;
-    RobotPartsParams robot;
-    PaddingConfig padding;
-    if (!pnh.getParam("camera", camera_))
-      fail("parameter ~camera is required");
-    pnh.param<std::string>("fixed_frame", fixed_frame_, "cell");
-    robot.read(pnh);
-    pnh.param("padding_offset_m", padding.offset_m, padding.offset_m);
-    pnh.param("padding_scale", padding.scale, padding.scale);
-    pnh.param("max_joint_extrapolation_s", max_extrapolation_s_, 0.02);
-    pnh.param("lateral_margin_px", lateral_margin_px_, 4);
-    pnh.param("render_ahead", render_ahead_, true);
-    pnh.param<std::string>("optical_frame", optical_frame_, camera_ + "_depth_optical_frame");
-    double max_future = 0.1;
-    pnh.param("max_future_stamp_s", max_future, max_future);
-    if (!(max_future > 0.0 && max_future <= 1.0))
-      fail("parameter ~max_future_stamp_s must be in (0, 1] s");
-    if (optical_frame_.empty())
-      fail("parameter ~optical_frame must not be empty");
+    const DepthSafetyConfig config = readDepthNodeletConfig(
+        pnh, getName(), config_hash_, [this](cell_model::ConfigReader& r) { readCameraKeys(r, camera_, optical_frame_); });
+    fixed_frame_ = config.fixed_frame;
+    max_extrapolation_s_ = config.max_joint_extrapolation_s;
+    lateral_margin_px_ = config.filter.lateral_margin_px;
+    render_ahead_ = config.render_ahead;
+    const double max_future = config.max_future_stamp_s;
     frame_stamps_ = StampCheck(max_future);
     // A joint state older than the newest is a fault (the history then starts afresh with the
     // next one, as after a looping bag).
     joint_stamps_ = StampCheck(max_future, 0.0);
     io_stamps_ = StampCheck(max_future, std::numeric_limits<double>::infinity(), true);  // a state, often latched without a stamp
-    tools_ = robot.tools;
+    tools_ = config.tools;
     faults_ = InputFaults({ kFrame, kInfo, kJoints, kIO });
 
-    if (lateral_margin_px_ < 0 || lateral_margin_px_ > 20)
-      fail("parameter ~lateral_margin_px must be in [0, 20]");
-    if (!(max_extrapolation_s_ >= 0.0 && max_extrapolation_s_ < 1.0))
-      fail("parameter ~max_joint_extrapolation_s must be in [0, 1)");
     if (!nh.getParam("robot_description", description))
       fail("parameter /robot_description is missing");
     try
     {
-      padding.validate();
       const auto model = cell_model::CellModel::fromString(description);
-      model_ = std::make_unique<RobotDepthModel>(model, model.subtreeLinks(robot.root_link), robot.tools, robot.mount_link, padding,
-                                                 1024, 1024);
+      model_ = std::make_unique<RobotDepthModel>(model, model.subtreeLinks(config.robot_root_link), config.tools,
+                                                 config.tool_mount_link, config.padding, 1024, 1024);
     }
     catch (const std::exception& e)
     {
@@ -163,13 +147,14 @@ private:
         NODELET_ERROR_THROTTLE(1.0, "robot render for %s: diagnostics: unknown exception", camera_.c_str());
       }
     });
-    NODELET_INFO("robot render for %s: %zu joints, padding %.3f m", camera_.c_str(), model_->requiredJoints().size(), padding.offset_m);
+    NODELET_INFO("robot render for %s: %zu joints, padding %.3f m", camera_.c_str(), model_->requiredJoints().size(), config.padding.offset_m);
   }
 
   [[noreturn]] void fail(const std::string& why) { failStartup(getName(), why); }
 
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& status)
   {
+    status.add("configuration hash", config_hash_);
     std::lock_guard<std::mutex> render_lock(render_mutex_);
     std::lock_guard<std::mutex> lock(mutex_);
     const std::vector<std::string> recent = faults_.recent(steadyNow(), kRecentFaultS);
@@ -512,6 +497,7 @@ private:
   std::unique_ptr<safety_channel::CheckedTransformListener> tf_listener_;  // no /tf message can crash the manager
   ros::Publisher pub_, nearest_pub_, labels_pub_, background_pub_;
   std::unique_ptr<diagnostic_updater::Updater> updater_;
+  std::string config_hash_;  // of config/depth_safety.yaml as in force (the same in every nodelet of the pipeline)
   ros::SteadyTimer diagnostics_timer_;
   cv::Mat background_;  // guarded by render_mutex_
   std::string background_key_;

@@ -40,6 +40,7 @@
 #include "depth_safety/input_checks.h"
 #include "gesture_tracking/person_checks.h"
 #include "nodelet_start.h"
+#include "safety_channel/ros_params.h"
 
 namespace gesture_tracking
 {
@@ -84,37 +85,41 @@ class GestureCommanderNodelet : public nodelet::Nodelet
     ros::NodeHandle& pnh = getPrivateNodeHandle();
     const GestureConfig gestures = loadConfigParam(pnh, getName()).gestures;
     std::vector<std::string> cameras, senders;
-    if (!pnh.getParam("cameras", cameras) || cameras.empty())
-      fail("parameter ~cameras (a list of outer cameras) is required");
-    if (std::set<std::string>(cameras.begin(), cameras.end()).size() != cameras.size())
-      fail("parameter ~cameras names a camera twice");
-    if (!pnh.getParam("tracker_senders", senders))
-      for (const std::string& camera : cameras)
-      {
-        senders.push_back(defaultTracker(camera));
-        if (senders.back().empty())
-          fail("parameter ~tracker_senders (the trackers' nodelet names, one per camera of ~cameras) is required for camera '" +
-               camera + "'");
-      }
-    if (senders.size() != cameras.size())
-      fail("parameter ~tracker_senders must name one tracker per camera of ~cameras (" + std::to_string(cameras.size()) + ")");
-    for (const std::string& s : senders)
-      if (s.empty())
-        fail("parameter ~tracker_senders has an empty name");
-    pnh.param("max_age_s", max_age_s_, max_age_s_);
-    if (!(max_age_s_ > 0.0 && max_age_s_ <= 5.0))
-      fail("parameter ~max_age_s must be in (0, 5]");
-    std::string receiver;
+    std::string receiver = "/safety_manager";
     double telegram_max_age = 0.1, max_future = 0.1;
-    pnh.param<std::string>("telegram_receiver", receiver, "/safety_manager");
-    pnh.param("telegram_max_age_s", telegram_max_age, telegram_max_age);
-    pnh.param("max_future_stamp_s", max_future, max_future);
-    if (receiver.empty())
-      fail("parameter ~telegram_receiver must name the safety manager's nodelet");
-    if (!(telegram_max_age > 0.0 && telegram_max_age <= 10.0))
-      fail("parameter ~telegram_max_age_s must be in (0, 10] s");
-    if (!(max_future > 0.0 && max_future <= 1.0))
-      fail("parameter ~max_future_stamp_s must be in (0, 1] s");
+    try
+    {
+      // Every key strictly: a misspelt one refuses to start, naming it.
+      cell_model::ConfigReader r = safety_channel::privateConfig(pnh, getName());
+      r.allow("config_file");  // parsed strictly by parseGestureTrackingConfig
+      r.allow("key_file");
+      r.require("cameras", cameras);
+      r.check(!cameras.empty(), "parameter ~cameras (a list of outer cameras) is required");
+      r.check(std::set<std::string>(cameras.begin(), cameras.end()).size() == cameras.size(), "parameter ~cameras names a camera twice");
+      if (r.has("tracker_senders"))
+        r.get("tracker_senders", senders);
+      else
+        for (const std::string& camera : cameras)
+        {
+          senders.push_back(defaultTracker(camera));
+          r.check(!senders.back().empty(),
+                  "parameter ~tracker_senders (the trackers' nodelet names, one per camera of ~cameras) is required for camera '" +
+                      camera + "'");
+        }
+      r.check(senders.size() == cameras.size(),
+              "parameter ~tracker_senders must name one tracker per camera of ~cameras (" + std::to_string(cameras.size()) + ")");
+      r.check(std::none_of(senders.begin(), senders.end(), [](const std::string& n) { return n.empty(); }),
+              "parameter ~tracker_senders has an empty name");
+      r.get("max_age_s", max_age_s_, cell_model::Range::leftOpen(0.0, 5.0));
+      r.getNonEmpty("telegram_receiver", receiver);
+      r.get("telegram_max_age_s", telegram_max_age, cell_model::Range::leftOpen(0.0, 10.0));
+      r.get("max_future_stamp_s", max_future, cell_model::Range::leftOpen(0.0, 1.0));
+      safety_channel::finishConfig(r);
+    }
+    catch (const std::invalid_argument& e)
+    {
+      fail(e.what());
+    }
     safety_channel::Key key;
     try
     {

@@ -41,6 +41,7 @@
 
 #include "depth_safety/input_checks.h"
 #include "nodelet_start.h"
+#include "safety_channel/ros_params.h"
 
 namespace gesture_tracking
 {
@@ -70,8 +71,26 @@ class GestureTrackerNodelet : public nodelet::Nodelet
   {
     ros::NodeHandle& nh = getNodeHandle();
     ros::NodeHandle& pnh = getPrivateNodeHandle();
-    if (!pnh.getParam("camera", camera_) || camera_.empty())
-      fail("parameter ~camera is required");
+    std::string receiver = "/gesture_commander";
+    double max_future = 0.1;
+    try
+    {
+      // Every key strictly: a misspelt one refuses to start, naming it.
+      cell_model::ConfigReader r = safety_channel::privateConfig(pnh, getName());
+      r.allow("config_file");  // parsed strictly by parseGestureTrackingConfig
+      r.allow("key_file");
+      r.require("camera", camera_);
+      r.check(!camera_.empty(), "parameter ~camera is required");
+      optical_frame_ = camera_ + "_depth_optical_frame";
+      r.getNonEmpty("optical_frame", optical_frame_);
+      r.getNonEmpty("telegram_receiver", receiver);
+      r.get("max_future_stamp_s", max_future, cell_model::Range::leftOpen(0.0, 1.0));
+      safety_channel::finishConfig(r);
+    }
+    catch (const std::invalid_argument& e)
+    {
+      fail(e.what());
+    }
     try
     {
       config_ = loadConfigParam(pnh, getName()).forCamera(camera_);
@@ -80,17 +99,6 @@ class GestureTrackerNodelet : public nodelet::Nodelet
     {
       fail(std::string("parameter ~camera: ") + e.what());
     }
-    std::string receiver;
-    double max_future = 0.1;
-    pnh.param<std::string>("optical_frame", optical_frame_, camera_ + "_depth_optical_frame");
-    pnh.param<std::string>("telegram_receiver", receiver, "/gesture_commander");
-    pnh.param("max_future_stamp_s", max_future, max_future);
-    if (optical_frame_.empty())
-      fail("parameter ~optical_frame must not be empty");
-    if (receiver.empty())
-      fail("parameter ~telegram_receiver must name the gesture commander's nodelet");
-    if (!(max_future > 0.0 && max_future <= 1.0))
-      fail("parameter ~max_future_stamp_s must be in (0, 1] s");
     safety_channel::Key key;
     try
     {

@@ -9,6 +9,7 @@
 
 #include <cstddef>
 #include <optional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -104,12 +105,18 @@ struct SafetyConfig
 std::string jointStateProblem(const std::vector<std::string>& names, const std::vector<double>& positions,
                               const std::vector<std::string>& required);
 
+/// Eq. 10: 0 at or below d_min, (d - d_min) / (d_max - d_min) up to d_max, 1 beyond. NaN gives 0
+/// (unknown is not far).
+double velocityScaling(double distance_m, double d_min_m, double d_max_m);
+
 struct DistanceInput
 {
   double stamp_s = 0.0;         ///< data time of the distance (the resume dwell counts in it)
   bool valid = false;           ///< a working camera gave a fresh distance
   double distance_m = 0.0;      ///< d_near (+inf: nothing within rho)
-  double alpha = 0.0;           ///< eq. 10
+  /// The fusion's surveillance half side: +inf distance means "at least rho_m", and a rho_m below
+  /// d_max (a configuration mismatch between the two) is a fault. +inf: a source without one.
+  double rho_m = std::numeric_limits<double>::infinity();
   /// d_min in force at the fusion (its ISO/TS 15066 S_p with separation/use_for_d_min; 0: none):
   /// the larger of it and the configured d_min_m decides, and d_max is never below it.
   double d_min_m = 0.0;
@@ -207,6 +214,9 @@ public:
   /// Events since the last call, oldest first.
   std::vector<Event> takeEvents();
 
+  /// The thresholds in force (published in safety/state).
+  double dMinInForce() const { return dMin(); }
+  double dMaxInForce() const { return dMax(); }
   bool communicationActive() const { return communication_; }
   bool speedLimitRequested() const { return speed_limit_; }
   Phase phase() const { return phase_; }
@@ -238,6 +248,8 @@ private:
   /// The thresholds in force: the configured ones, raised by the fusion's d_min (S_p).
   double dMin() const;
   double dMax() const;
+  /// The fused distance as a bound: +inf (nothing within rho) is rho. NaN without a distance.
+  double seenDistance() const;
 
   SafetyConfig config_;
   std::optional<DistanceInput> distance_;

@@ -47,6 +47,8 @@
 #include <thread>
 
 #include "safety_channel/ros_channel.h"
+#include "safety_channel/ros_params.h"
+#include "safety_manager/config.h"
 #include "safety_manager/event_log.h"
 #include "safety_manager/safety_logic.h"
 #include "safety_manager/state_file.h"
@@ -90,91 +92,40 @@ private:
     throw std::runtime_error(why);
   }
 
-  // A misspelt key would silently keep its default: refuse every key this nodelet does not know.
-  void refuseUnknownParameters(const ros::NodeHandle& pnh)
-  {
-    static const std::set<std::string> known = {
-      "d_min_m", "d_max_m", "hysteresis_m", "resume_dwell_s", "continuous_scaling", "v_slow_mm_s",
-      "collaborative_cap_mm_s", "motion_at_start", "start_settle_s", "fault_clear_s", "min_stop_s",
-      "max_future_stamp_s", "max_stamp_step_back_s", "required_joints", "inputs", "initial_phase", "rate_hz",
-      "event_log_file", "state_file", "key_file", "controller", "phase_receiver", "distance_senders",
-      "scanner_senders", "command_senders", "request_senders",
-    };
-    static const std::set<std::string> known_inputs = { "distance", "scanners", "cell_io", "joint_states" };
-    std::vector<std::string> names;
-    ros::param::getParamNames(names);
-    const std::string prefix = pnh.getNamespace() + "/";
-    for (const std::string& n : names)
-    {
-      if (n.compare(0, prefix.size(), prefix) != 0)
-        continue;
-      const std::string key = n.substr(prefix.size());
-      const std::string top = key.substr(0, key.find('/'));
-      if (known.count(top) == 0)
-        fail("unknown parameter ~" + key);
-      if (top == "inputs")
-      {
-        const std::string rest = key.substr(std::min(key.size(), top.size() + 1));
-        const std::string input = rest.substr(0, rest.find('/'));
-        if (known_inputs.count(input) == 0 || rest != input + "/max_age_s")
-          fail("unknown parameter ~" + key + " (inputs are distance, scanners, cell_io, joint_states, each with max_age_s)");
-      }
-    }
-  }
-
-  std::vector<std::string> senders(const ros::NodeHandle& pnh, const std::string& name, std::vector<std::string> fallback)
-  {
-    pnh.param(name, fallback, fallback);
-    if (fallback.empty())
-      fail("parameter ~" + name + " must name at least one sender");
-    return fallback;
-  }
-
   void onInit() override
   {
     // All of the safety manager's callbacks run on a thread of its own (started last, below).
     ros::NodeHandle nh = own_.handle(getNodeHandle());
     ros::NodeHandle pnh = own_.handle(getPrivateNodeHandle());
-    refuseUnknownParameters(pnh);
-    SafetyConfig c;
-    pnh.param("d_min_m", c.d_min_m, c.d_min_m);
-    pnh.param("d_max_m", c.d_max_m, c.d_max_m);
-    pnh.param("hysteresis_m", c.hysteresis_m, c.hysteresis_m);
-    pnh.param("resume_dwell_s", c.resume_dwell_s, c.resume_dwell_s);
-    pnh.param("continuous_scaling", c.continuous_scaling, c.continuous_scaling);
-    pnh.param("v_slow_mm_s", c.v_slow_mm_s, c.v_slow_mm_s);
-    pnh.param("collaborative_cap_mm_s", c.collaborative_cap_mm_s, c.collaborative_cap_mm_s);
-    pnh.param("motion_at_start", c.motion_at_start, c.motion_at_start);
-    pnh.param("start_settle_s", c.start_settle_s, c.start_settle_s);
-    pnh.param("fault_clear_s", c.fault_clear_s, c.fault_clear_s);
-    pnh.param("min_stop_s", c.min_stop_s, c.min_stop_s);
-    pnh.param("max_future_stamp_s", c.max_future_stamp_s, c.max_future_stamp_s);
-    pnh.param("max_stamp_step_back_s", c.max_stamp_step_back_s, c.max_stamp_step_back_s);
-    pnh.param("required_joints", c.required_joints, c.required_joints);
-    pnh.param("inputs/distance/max_age_s", c.distance.max_age_s, c.distance.max_age_s);
-    pnh.param("inputs/scanners/max_age_s", c.scanners.max_age_s, c.scanners.max_age_s);
-    pnh.param("inputs/cell_io/max_age_s", c.cell_io.max_age_s, c.cell_io.max_age_s);
-    pnh.param("inputs/joint_states/max_age_s", c.joint_states.max_age_s, c.joint_states.max_age_s);
-    std::string phase;
-    pnh.param<std::string>("initial_phase", phase, "");
+    SafetyManagerConfig m;
     std::string event_log_file, state_file;
-    pnh.param<std::string>("event_log_file", event_log_file, "");
-    pnh.param<std::string>("state_file", state_file, "");
-    std::string controller, phase_receiver;
-    pnh.param<std::string>("controller", controller, "/simulator");
-    pnh.param<std::string>("phase_receiver", phase_receiver, "/scanner_zones");
-    double rate = 100.0;
-    pnh.param("rate_hz", rate, rate);
-    if (!(rate >= 10.0 && rate <= 1000.0))
-      fail("parameter ~rate_hz must be in [10, 1000] (the controller stops without valid telegrams)");
-    if (!phase.empty() && parsePhase(phase) == Phase::Unknown)
-      fail("parameter ~initial_phase: '" + phase + "' is not one of SO, QA, AF, FP, MF");
-    if (event_log_file.empty())
-      fail("parameter ~event_log_file is required (the safety events must be kept: cell.launch puts it in the cell's data folder)");
-    if (state_file.empty())
-      fail("parameter ~state_file is required (the emergency-stop latch must survive a restart)");
-    if (controller.empty() || phase_receiver.empty())
-      fail("parameters ~controller and ~phase_receiver must name the receiving nodelets");
+    try
+    {
+      // Every key strictly: a misspelt one refuses to start, naming it.
+      cell_model::ConfigReader r = safety_channel::privateConfig(pnh, getName());
+      m = readSafetyManagerConfig(r);
+      // Where things are kept, not how the cell decides: not part of the hash.
+      pnh.param<std::string>("event_log_file", event_log_file, "");
+      pnh.param<std::string>("state_file", state_file, "");
+      r.check(!event_log_file.empty(),
+              "parameter ~event_log_file is required (the safety events must be kept: cell.launch puts it in the cell's data folder)");
+      r.check(!state_file.empty(), "parameter ~state_file is required (the emergency-stop latch must survive a restart)");
+      safety_channel::finishConfig(r);
+      config_hash_ = r.hash();
+    }
+    catch (const std::invalid_argument& e)
+    {
+      fail(e.what());
+    }
+    const SafetyConfig& c = m.rules;
+    const std::string& phase = m.initial_phase;
+    const std::string& controller = m.controller;
+    const std::string& phase_receiver = m.phase_receiver;
+    const double rate = m.rate_hz;
+    const std::vector<std::string>& distance_senders = m.distance_senders;
+    const std::vector<std::string>& scanner_senders = m.scanner_senders;
+    const std::vector<std::string>& command_senders = m.command_senders;
+    const std::vector<std::string>& request_senders = m.request_senders;
     safety_channel::Key key;
     try
     {
@@ -184,10 +135,6 @@ private:
     {
       fail(e.what());
     }
-    const std::vector<std::string> distance_senders = senders(pnh, "distance_senders", { "/distance_fusion" });
-    const std::vector<std::string> scanner_senders = senders(pnh, "scanner_senders", { "/scanner_zones" });
-    const std::vector<std::string> command_senders = senders(pnh, "command_senders", { "/gesture_commander" });
-    const std::vector<std::string> request_senders = senders(pnh, "request_senders", { "/safety_request" });
 
     state_file_ = std::make_unique<StateFile>(state_file);
     std::optional<PersistedState> previous;
@@ -324,21 +271,24 @@ private:
     d.stamp_s = m.header.stamp.toSec();
     d.valid = m.valid;
     d.distance_m = m.distance_m;
-    d.alpha = m.alpha;
-    d.d_min_m = m.d_min_m;  // in force at the fusion: S_p with separation/use_for_d_min
+    d.rho_m = m.rho_m;
+    d.d_min_m = m.protective_distance_in_use ? m.protective_distance_m : 0.0;  // S_p with separation/use_for_d_min
     d.discontinuity = m.discontinuity;
     d.reasons = m.reasons;
     if (!m.discontinuity_reason.empty())
       d.reasons.push_back(m.discontinuity_reason);
-    // A distance that says valid must be one: NaN, negative or an alpha outside [0, 1] is not.
-    if (d.valid && !(m.distance_m >= 0.0 && m.alpha >= 0.0 && m.alpha <= 1.0 && std::isfinite(m.alpha) && m.d_min_m >= 0.0 &&
-                     std::isfinite(m.d_min_m)))
+    // A distance that says valid must be one: NaN or negative is not, nor is a rho or an S_p that
+    // is not a positive length.
+    if (d.valid && !(m.distance_m >= 0.0 && m.rho_m > 0.0 && !std::isnan(m.rho_m) && m.protective_distance_m >= 0.0 &&
+                     std::isfinite(m.protective_distance_m)))
     {
       d.valid = false;
-      d.reasons.push_back("malformed fused distance (distance " + std::to_string(m.distance_m) + " m, alpha " + std::to_string(m.alpha) + ")");
+      d.reasons.push_back("malformed fused distance (distance " + std::to_string(m.distance_m) + " m, rho " + std::to_string(m.rho_m) +
+                          " m, S_p " + std::to_string(m.protective_distance_m) + " m)");
       NODELET_ERROR_THROTTLE(1.0, "safety manager: %s", d.reasons.back().c_str());
     }
     std::lock_guard<std::mutex> lock(mutex_);
+    distance_config_hash_ = m.config_hash;
     logic_->onDistance(d, ros::SteadyTime::now().toSec(), ros::Time::now().toSec());
     decide();  // at once: the latency from the distance to the command is the frame's, not the timer's
   }
@@ -351,6 +301,7 @@ private:
     s.protective_intruded = m.protective_intruded;
     s.reasons = m.reasons;
     std::lock_guard<std::mutex> lock(mutex_);
+    scanner_config_hash_ = m.config_hash;
     logic_->onScanners(s, ros::SteadyTime::now().toSec());
     decide();
   }
@@ -545,6 +496,11 @@ private:
     state->event_log_error = log.error;
     state->state_file_ok = persist_error_.empty();
     state->state_file_error = persist_error_;
+    state->d_min_m = logic_->dMinInForce();
+    state->d_max_m = logic_->dMaxInForce();
+    state->config_hash = config_hash_;
+    state->distance_config_hash = distance_config_hash_;
+    state->scanner_config_hash = scanner_config_hash_;
     if (!log.ok)
       NODELET_ERROR_THROTTLE(5.0, "safety manager: event log: %s", log.error.c_str());
     speed_tx_.publish(*cmd);  // the robot obeys this one
@@ -604,6 +560,9 @@ private:
     status.add("events written", log.written);
     status.add("events dropped", log.dropped);
     status.add("state file", persist_error_.empty() ? state_file_->path() : persist_error_);
+    status.add("configuration hash", config_hash_);
+    status.add("depth configuration hash", distance_config_hash_);
+    status.add("scanner configuration hash", scanner_config_hash_);
     for (std::size_t i = 0; i < last_.reasons.size(); ++i)
       status.add("reason " + std::to_string(i + 1), last_.reasons[i]);
   }
@@ -651,6 +610,8 @@ private:
   std::unique_ptr<StateFile> state_file_;
   std::unique_ptr<EventLog> event_log_;
   ros::Publisher speed_pub_, state_pub_, events_pub_, phase_pub_;
+  std::string config_hash_;                                     // this nodelet's effective configuration
+  std::string distance_config_hash_, scanner_config_hash_;      // the inputs' (as they last said; under mutex_)
   safety_channel::TelegramPublisher<cell_msgs::SpeedCommand> speed_tx_;
   safety_channel::TelegramPublisher<cell_msgs::SafetyRequest> robot_tx_, phase_tx_;
   safety_channel::TelegramSubscriber<cell_msgs::FusedDistance> distance_rx_;

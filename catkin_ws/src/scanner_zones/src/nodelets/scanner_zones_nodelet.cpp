@@ -47,6 +47,7 @@
 #include <tf2_ros/transform_listener.h>
 
 #include "safety_channel/checked_tf_listener.h"
+#include "safety_channel/ros_params.h"
 #include <visualization_msgs/MarkerArray.h>
 
 #include <algorithm>
@@ -100,43 +101,50 @@ private:
   {
     ros::NodeHandle& nh = getNodeHandle();
     ros::NodeHandle& pnh = getPrivateNodeHandle();
-    std::string config_file, description;
-    if (!pnh.getParam("config_file", config_file))
-      fail("parameter ~config_file is required");
-    std::ifstream in(config_file);
-    if (!in)
-      fail("parameter ~config_file: cannot read '" + config_file + "'");
-    std::stringstream text;
-    text << in.rdbuf();
+    std::string config_file, description, receiver = "/safety_manager";
     std::string root_link = "track_carriage", mount_link = "tool_mount";
     std::vector<std::string> tools{ "spindle", "fluidjet_lance", "qa_head" };
-    pnh.param("robot_root_link", root_link, root_link);
-    pnh.param("tool_mount_link", mount_link, mount_link);
-    pnh.param("tools", tools, tools);
-    double watchdog_rate = 20.0, markers_rate = 10.0;
-    pnh.param("watchdog_rate_hz", watchdog_rate, watchdog_rate);
-    pnh.param("markers_rate_hz", markers_rate, markers_rate);
-    if (!(watchdog_rate > 0.0 && watchdog_rate <= 1000.0))
-      fail("parameter ~watchdog_rate_hz must be in (0, 1000]");
-    if (!(markers_rate > 0.0))
-      fail("parameter ~markers_rate_hz must be > 0");
+    std::vector<std::string> phase_senders{ "/safety_manager" };
+    double watchdog_rate = 20.0, markers_rate = 10.0, telegram_max_age = 0.1, max_future = 0.1;
+    double watchdog_override = 0.0, skew_override = 0.0;
+    std::stringstream text;
+    try
+    {
+      // Every key strictly: a misspelt one refuses to start, naming it. The zones file itself is
+      // parsed strictly by parseScannerZonesConfig.
+      cell_model::ConfigReader r = safety_channel::privateConfig(pnh, getName());
+      r.require("config_file", config_file);
+      r.getNonEmpty("robot_root_link", root_link);
+      r.getNonEmpty("tool_mount_link", mount_link);
+      r.get("tools", tools);
+      r.get("watchdog_rate_hz", watchdog_rate, cell_model::Range::leftOpen(0.0, 1000.0));
+      r.get("markers_rate_hz", markers_rate, cell_model::Range::leftOpen(0.0, 100.0));
+      r.getNonEmpty("telegram_receiver", receiver);
+      r.get("phase_senders", phase_senders);
+      r.check(!phase_senders.empty() && std::none_of(phase_senders.begin(), phase_senders.end(), [](const std::string& n) { return n.empty(); }),
+              "parameter ~phase_senders must name at least one sender (the safety manager's nodelet)");
+      r.get("telegram_max_age_s", telegram_max_age, cell_model::Range::leftOpen(0.0, 10.0));
+      r.get("max_future_stamp_s", max_future, cell_model::Range::leftOpen(0.0, 1.0));
+      // A replay (launch/replay.launch) widens the steady-time watchdogs: there they would judge
+      // the player and the machine, not the scanners; and the scanners' skew: a bag holds the
+      // messages in the order the recorder got them, not in the order of their stamps.
+      r.get("watchdog_override_s", watchdog_override, cell_model::Range::closed(0.0, 5.0));
+      r.get("max_scan_skew_override_s", skew_override, cell_model::Range::closed(0.0, 1.0));
+      r.allow("key_file");
+      safety_channel::finishConfig(r);
+      std::ifstream in(config_file);
+      if (!in)
+        fail("parameter ~config_file: cannot read '" + config_file + "'");
+      text << in.rdbuf();
+      // The scanners' configuration checksum: the zones file as written, and the parameters in force.
+      config_hash_ = cell_model::ConfigReader::digest(text.str() + "\n" + r.effectiveText());
+    }
+    catch (const std::invalid_argument& e)
+    {
+      fail(e.what());
+    }
     if (!nh.getParam("robot_description", description))
       fail("parameter /robot_description is missing");
-    std::string receiver;
-    std::vector<std::string> phase_senders{ "/safety_manager" };
-    double telegram_max_age = 0.1, max_future = 0.1;
-    pnh.param<std::string>("telegram_receiver", receiver, "/safety_manager");
-    pnh.param("phase_senders", phase_senders, phase_senders);
-    pnh.param("telegram_max_age_s", telegram_max_age, telegram_max_age);
-    pnh.param("max_future_stamp_s", max_future, max_future);
-    if (receiver.empty())
-      fail("parameter ~telegram_receiver must name the safety manager's nodelet");
-    if (phase_senders.empty() || std::any_of(phase_senders.begin(), phase_senders.end(), [](const std::string& n) { return n.empty(); }))
-      fail("parameter ~phase_senders must name at least one sender (the safety manager's nodelet)");
-    if (!(max_future > 0.0 && max_future <= 1.0))
-      fail("parameter ~max_future_stamp_s must be in (0, 1] s");
-    if (!(telegram_max_age > 0.0 && telegram_max_age <= 10.0))
-      fail("parameter ~telegram_max_age_s must be in (0, 10] s");
     safety_channel::Key key;
     try
     {
@@ -153,23 +161,11 @@ private:
     try
     {
       ScannerZonesConfig config = parseScannerZonesConfig(text.str());
-      // A replay (launch/replay.launch) widens the steady-time watchdogs: there they would judge
-      // the player and the machine, not the scanners.
-      double watchdog_override = 0.0;
-      pnh.param("watchdog_override_s", watchdog_override, watchdog_override);
-      if (watchdog_override < 0.0 || watchdog_override > 5.0)
-        fail("parameter ~watchdog_override_s must be in [0, 5] (0: the config's)");
       if (watchdog_override > 0.0)
       {
         config.health.max_age_s = watchdog_override;
         config.max_joint_age_s = watchdog_override;
       }
-      // ... and the scanners' skew: a bag holds the messages in the order the recorder got them,
-      // not in the order of their stamps.
-      double skew_override = 0.0;
-      pnh.param("max_scan_skew_override_s", skew_override, skew_override);
-      if (skew_override < 0.0 || skew_override > 1.0)
-        fail("parameter ~max_scan_skew_override_s must be in [0, 1] (0: the config's)");
       if (skew_override > 0.0)
         config.max_scan_skew_s = skew_override;
       std::vector<ScannerConfig> scanners;
@@ -430,6 +426,7 @@ private:
     cell_msgs::ScannerZonesPtr msg(new cell_msgs::ScannerZones);
     msg->header.stamp = e.stamp_s > 0.0 ? ros::Time(e.stamp_s) : ros::Time(0);
     msg->header.frame_id = "cell";
+    msg->config_hash = config_hash_;
     msg->ok = e.ok;
     msg->reasons = e.reasons;
     msg->bank = e.bank;
@@ -572,6 +569,7 @@ private:
   {
     std::lock_guard<std::mutex> lock(mutex_);
     const Evaluation& e = last_;
+    status.add("configuration hash", config_hash_);
     std::string summary;
     for (const auto& r : e.reasons)
       summary += (summary.empty() ? "" : "; ") + r;
@@ -613,6 +611,7 @@ private:
   std::unique_ptr<ScannerZones> core_;
   std::vector<ScannerConfig> scanner_configs_;  // as the core has them (read-only after onInit)
   std::vector<std::string> tools_;
+  std::string config_hash_;  // the zones file and the parameters in force
   std::unique_ptr<tf2_ros::Buffer> tf_;
   std::unique_ptr<safety_channel::CheckedTransformListener> tf_listener_;  // no /tf message can crash the manager
   ros::Publisher state_pub_, markers_pub_;
