@@ -116,6 +116,11 @@ if(CATKIN_ENABLE_TESTING)
     add_rostest(test/fault_reaction.test DEPENDENCIES test_fault_reaction
                 ARGS fault:=${fault} cell:=${cell} first_state:=${first} final_state:=${final})
   endforeach()
+  # A real cell's layout: the robot driver (200 Hz) and the door PLC (10 Hz) publish joint states
+  # apart. Stopping either is a fault that names that publisher's joints, and not the other's.
+  foreach(publisher robot doors)
+    add_rostest(test/joint_states_split.test DEPENDENCIES test_fault_reaction ARGS publisher:=${publisher})
+  endforeach()
 
   # Safety integrity: the attacks, the fuzz, the lost safety link.
   include(test/safety_integrity_tests.cmake)

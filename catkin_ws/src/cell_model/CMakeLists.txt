@@ -27,6 +27,7 @@ include_directories(include ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIR} ${urdfd
 add_library(${PROJECT_NAME}
   src/cell_model.cpp
   src/config_reader.cpp
+  src/joint_states.cpp
   src/conversions.cpp
   src/mesh_loader.cpp
   src/resource_path.cpp
@@ -42,6 +43,8 @@ install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_
 if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_cell_model test/test_cell_model.cpp)
   target_link_libraries(test_cell_model ${PROJECT_NAME} gtest_main)
+  catkin_add_gtest(test_joint_states test/test_joint_states.cpp)
+  target_link_libraries(test_joint_states ${PROJECT_NAME} gtest_main)
   catkin_add_gtest(test_config_reader test/test_config_reader.cpp)
   target_link_libraries(test_config_reader ${PROJECT_NAME} gtest_main)
 endif()

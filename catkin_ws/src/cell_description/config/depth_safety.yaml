@@ -9,6 +9,11 @@
 padding_offset_m: 0.02        # robot meshes grown along their normals (m)
 padding_scale: 1.0
 max_joint_extrapolation_s: 0.02  # a frame may be this much newer than the joint state it is rendered at (s)
+joint_max_hold_s:             # joints published slowly (the door PLC at 10 Hz): held this long (data s) instead
+  sliding_door_left_joint: 0.15
+  sliding_door_right_joint: 0.15
+  hinged_door_left_joint: 0.15
+  hinged_door_right_joint: 0.15
 render_ahead: true            # render for the next frame's stamp when its joint state is in, off the frame's path
 
 # RobotFilter: eq. 5 against the robot and the static cell, and the camera's health.

@@ -13,7 +13,8 @@ start_settle_s: 1.0           # STARTING until the scanners, cell I/O and joint 
 min_stop_s: 0.5               # every stop (and a speed reduction) lasts at least this long (steady s), whatever its cause does
 max_future_stamp_s: 0.05      # a distance stamped further ahead of the ROS clock is invalid (it would skip the resume dwell)
 max_stamp_step_back_s: 0.2    # a distance stamped further back than the newest one is invalid (the fused stamp is its oldest sample's: a frame's result may follow newer joint states' by up to the distance's max_frame_age_s)
-required_joints: [track_joint, joint_1, joint_2, joint_3, joint_4, joint_5, joint_6]  # a joint state feeds the watchdog only with all of these
+required_joints: [track_joint, joint_1, joint_2, joint_3, joint_4, joint_5, joint_6,  # merged per name: each must keep coming (inputs/joint_states)
+                  sliding_door_left_joint, sliding_door_right_joint, hinged_door_left_joint, hinged_door_right_joint]
 initial_phase: MF             # SO, QA, AF, FP, MF (changed by a SET_PHASE request on safety/request_telegram)
 # The black channel (safety_channel): who may send what, by nodelet name (the identity inside each
 # signed telegram, not the callerid a publisher writes itself). The key comes from ~key_file; the
@@ -32,4 +33,10 @@ inputs:                       # each must keep coming at least this often (stead
   distance: {max_age_s: 0.15}   # published at >= 50 Hz
   scanners: {max_age_s: 0.15}   # with every scan (33 Hz) and a watchdog
   cell_io: {max_age_s: 0.3}     # 20 Hz
-  joint_states: {max_age_s: 0.1}  # 200 Hz
+  joint_states:                 # each required joint (merged per name: the robot driver and the door PLC may publish apart)
+    max_age_s: 0.1              # the robot driver: 200 Hz
+    per_joint_max_age_s:        # the door PLC: 10 Hz on a real cell (hardware layout), 200 Hz in the simulator's default
+      sliding_door_left_joint: 0.3
+      sliding_door_right_joint: 0.3
+      hinged_door_left_joint: 0.3
+      hinged_door_right_joint: 0.3

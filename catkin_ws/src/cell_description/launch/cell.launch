@@ -24,6 +24,7 @@
   <arg name="fault_file" default="" doc="add the faults of this file (config/faults/) to the scenario's"/>
   <arg name="status" default="true" doc="print a one-line status of the cell every second (scripts/cell_status.py)"/>
   <arg name="record" default="" doc="record what a replay needs to this bag file (absolute path)"/>
+  <arg name="split_joint_states" default="false" doc="the simulator publishes joint states as a real cell's robot driver (its axes, 200 Hz) and door PLC (the doors, 10 Hz) do: separate messages, merged per joint name by every consumer"/>
   <arg name="robot_without_safety" default="$(eval not arg('safety'))" doc="the simulated robot runs its program with no safety manager (the controller's watchdog off): only for component runs without the safety manager, which is why it follows safety:=false; the simulator warns loudly"/>
   <arg name="safety_process" default="false" doc="the safety manager in a nodelet manager of its own (safety_process), as a real cell's Safety PLC is a device of its own: the controller's watchdog then sees it stall or die alone (test/safety_link_loss.test)"/>
   <arg name="key_file" default="$(optenv CELL_KEY_FILE)" doc="the cell's safety key: 32 random bytes in a file only the cell's user can read (./cell makes one in the data folder)"/>
@@ -59,6 +60,7 @@
     <!-- Without the safety manager the robot would never get a valid speed telegram and stand
          still: component runs say so explicitly. -->
     <param name="robot_without_safety" value="$(arg robot_without_safety)"/>
+    <param name="split_joint_states" value="$(arg split_joint_states)"/>
     <!-- The part a scenario puts on the table: its thresholds and surface model. -->
     <param name="thresholds_file" value="$(arg process_config)/thresholds.yaml"/>
     <param name="qa_model_file" value="$(arg process_config)/qa_model.yaml"/>

@@ -122,6 +122,19 @@ void ConfigReader::fail(const std::string& path, const std::string& why) const
   throw ConfigError(source_ + ": parameter ~" + path + " " + why);
 }
 
+std::vector<std::string> ConfigReader::keys(const std::string& path) const
+{
+  const YAML::Node n = find(path);
+  std::vector<std::string> out;
+  if (!n)
+    return out;
+  if (!n.IsMap())
+    fail(path, "must be a map of keys");
+  for (const auto& kv : n)
+    out.push_back(kv.first.as<std::string>());
+  return out;
+}
+
 void ConfigReader::getNonEmpty(const std::string& path, std::string& value)
 {
   get(path, value);

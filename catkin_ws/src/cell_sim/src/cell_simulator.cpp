@@ -157,6 +157,11 @@ CellSimulator::CellSimulator(const cell_model::CellModel& model, const SensorsCo
 {
   const std::string origin = "scenario '" + scenario_.name + "'";
   auto fail = [&](const std::string& what) { throw ScenarioError(origin + ": " + what); };
+  if (!(options_.door_joint_rate_hz > 0.0 && options_.door_joint_rate_hz <= 1000.0))
+    fail("the door PLC's joint-state rate must be in (0, 1000] Hz");
+  for (const auto& f : scenario_.faults)
+    if (f.type == FaultSpec::Type::JointStatesStop && !f.target.empty() && !options_.split_joint_states)
+      fail("faults: a joint_states_stop of the '" + f.target + "' publisher needs the joint states split (the simulator's ~split_joint_states)");
 
   // Tools, the robot and its program.
   for (const std::string tool : { "spindle", "fluidjet_lance", "qa_head" })
@@ -901,9 +906,7 @@ StepOutputs CellSimulator::step()
     next_joint_ns_ += kJointPeriod;
     const FaultSpec* delay = nullptr;
     out.robot_status = jointSample();
-    if (!faultActive(FaultSpec::Type::JointStatesStop, ""))
-    {
-      JointStateSample sample = *out.robot_status;
+    auto emit = [&](JointStateSample sample) {
       if (faultActive(FaultSpec::Type::JointStatesDelay, "", &delay))
       {
         delayed_release_.push_back(now_ns_ + toNs(delay->delay_s));
@@ -915,6 +918,31 @@ StepOutputs CellSimulator::step()
       {
         delayed_release_.push_back(now_ns_);
         delayed_joint_states_.push_back(std::move(sample));
+      }
+    };
+    const bool all_stopped = faultActive(FaultSpec::Type::JointStatesStop, "");
+    if (!options_.split_joint_states)
+    {
+      if (!all_stopped)
+        emit(*out.robot_status);
+    }
+    else
+    {
+      // The robot driver: its axes, every period. The door PLC: the doors, at its own rate.
+      const std::size_t axes = robotAxisNames().size();
+      JointStateSample robot = *out.robot_status;
+      robot.names.resize(axes);
+      robot.positions.resize(axes);
+      if (!all_stopped && !faultActive(FaultSpec::Type::JointStatesStop, "robot"))
+        emit(robot);
+      if (now_ns_ >= next_door_joint_ns_)
+      {
+        next_door_joint_ns_ += static_cast<std::int64_t>(std::llround(1e9 / options_.door_joint_rate_hz));
+        JointStateSample doors = *out.robot_status;
+        doors.names.erase(doors.names.begin(), doors.names.begin() + static_cast<std::ptrdiff_t>(axes));
+        doors.positions.erase(doors.positions.begin(), doors.positions.begin() + static_cast<std::ptrdiff_t>(axes));
+        if (!all_stopped && !faultActive(FaultSpec::Type::JointStatesStop, "doors"))
+          emit(doors);
       }
     }
     while (!delayed_joint_states_.empty() && delayed_release_.front() <= now_ns_)

@@ -364,7 +364,7 @@ PersonSpec parsePerson(const Field& f, std::size_t index)
 
 FaultSpec parseFault(const Field& f)
 {
-  f.allowOnly({ "at", "duration_s", "type", "camera", "scanner", "rate_hz", "fraction", "xyz", "rpy", "delay_s" });
+  f.allowOnly({ "at", "duration_s", "type", "camera", "scanner", "publisher", "rate_hz", "fraction", "xyz", "rpy", "delay_s" });
   FaultSpec fault;
   fault.at_s = f["at"].number(0, 1e6);
   if (f.has("duration_s"))
@@ -390,6 +390,7 @@ FaultSpec parseFault(const Field& f)
   only("xyz", type == "camera_drift");
   only("rpy", type == "camera_drift");
   only("delay_s", type == "joint_states_delay");
+  only("publisher", type == "joint_states_stop");
   if (type == "camera_freeze")
   {
     fault.type = FaultSpec::Type::CameraFreeze;
@@ -416,7 +417,12 @@ FaultSpec parseFault(const Field& f)
     fault.delay_s = f["delay_s"].number(0.001, 10);
   }
   else if (type == "joint_states_stop")
+  {
     fault.type = FaultSpec::Type::JointStatesStop;
+    // With the joint states split (the robot driver and the door PLC): which publisher stops.
+    if (f.has("publisher"))
+      fault.target = f["publisher"].oneOf({ "robot", "doors" });
+  }
   else
     fault.type = FaultSpec::Type::ScannerSilent;
   return fault;

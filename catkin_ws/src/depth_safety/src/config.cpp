@@ -36,7 +36,7 @@ std::vector<std::string> depthSafetyKeys()
            "max_depth_m", "min_rate_hz", "max_invalid_fraction", "max_age_s", "max_repeats", "health_rate_hz", "rho_m",
            "occlusion", "max_obstacle_depth_m", "min_neighbours", "neighbour_tolerance_m", "fill_invalid_px",
            "max_frame_age_s", "recompute_on_joint_states", "cameras", "require_all_cameras", "max_sample_age_s",
-           "max_health_age_s", "min_rate_hz_fused", "marker_rate_hz", "max_stamp_step_back_s", "separation/",
+           "max_health_age_s", "min_rate_hz_fused", "marker_rate_hz", "max_stamp_step_back_s", "joint_max_hold_s/", "separation/",
            "discontinuity/" };
 }
 
@@ -50,6 +50,8 @@ DepthSafetyConfig readDepthSafetyConfig(ConfigReader& r)
   r.getNonEmpty("robot_root_link", c.robot_root_link);
   r.getNonEmpty("tool_mount_link", c.tool_mount_link);
   r.get("tools", c.tools);
+  for (const std::string& joint : r.keys("joint_max_hold_s"))
+    r.get("joint_max_hold_s/" + joint, c.joint_max_hold_s[joint], Range::leftOpen(0.0, 2.0));
 
   // RobotRender.
   r.get("padding_offset_m", c.padding.offset_m);

@@ -198,6 +198,14 @@ RobotDepthModel::RobotDepthModel(const cell_model::CellModel& model, const std::
 void RobotDepthModel::renderBackground(const depth_render::PinholeCamera& camera, const Eigen::Isometry3d& cell_T_optical,
                                        const cell_model::JointPositions& q, const std::string& mounted_tool, cv::Mat& depth_m)
 {
+  // The doors' joints come from the cell's PLC, often on a publisher of their own: one not known
+  // is no door "closed", it is a background that cannot be drawn.
+  std::string absent;
+  for (const auto& j : background_joints_)
+    if (q.count(j) == 0)
+      absent += (absent.empty() ? "" : ", ") + j;
+  if (!absent.empty())
+    throw std::runtime_error("joint states: no position of " + absent + " (the static cell's joints)");
   const cell_model::LinkPoses poses = parts_info_.model().linkPoses(q, true);
   std::vector<depth_render::Instance> instances;
   instances.reserve(background_.size() + parked_tools_.size());

@@ -266,8 +266,53 @@ TEST(JointHistory, InterpolatesAndRefusesWhatItCannotKnow)
   EXPECT_THROW(h.at(1.2, 0.02), std::runtime_error);
   EXPECT_THROW(h.at(0.9, 0.02), std::runtime_error);
   EXPECT_THROW(h.add({ 1.2, { "a" }, { 0.0, 1.0 } }), std::invalid_argument);
-  h.add({ 0.5, { "a" }, { 7.0 } });  // time went backwards
+  h.add({ 0.5, { "a", "b" }, { 7.0, 2.0 } });  // time went backwards (a looping bag)
   EXPECT_NEAR(h.at(0.5, 0.0).at("a"), 7.0, 1e-12);
+}
+
+TEST(JointHistory, SeparatePublishersAreMergedPerJointWithTheirOwnStamps)
+{
+  // The robot driver at 200 Hz, the door PLC at 10 Hz, stamps interleaved.
+  JointHistory h;
+  h.setMaxHold({ { "door", 0.15 } });
+  for (int i = 0; i <= 40; ++i)
+  {
+    const double t = 1.0 + 0.005 * i;
+    h.add({ t, { "j1" }, { t } });
+    if (i % 20 == 0)
+      h.add({ t - 0.002, { "door" }, { 0.1 * i } });  // stamped a little earlier than the robot's newest
+  }
+  // j1 interpolated on its own series; the door (newest at 1.198) held, never "closed".
+  const auto q = h.at(1.1975, 0.02);
+  EXPECT_NEAR(q.at("j1"), 1.1975, 1e-12);
+  EXPECT_NEAR(q.at("door"), 2.0 + 2.0 * 0.0995 / 0.1, 1e-9) << "interpolated between its own two samples at 1.098 and 1.198";
+  EXPECT_NEAR(h.at(1.21, 0.02).at("door"), 4.0, 1e-12) << "held within its own 0.15 s";
+  EXPECT_NEAR(h.heldAt(1.2, 0.0).at("door"), 4.0, 1e-12);
+  // The PLC stops: past its hold the door is named, the robot (still coming) is not.
+  h.add({ 1.35, { "j1" }, { 1.35 } });
+  try
+  {
+    h.at(1.35, 0.02);
+    FAIL() << "a door 0.152 s old was given";
+  }
+  catch (const std::runtime_error& e)
+  {
+    EXPECT_EQ(std::string(e.what()), "joint states: door: the newest state is older than the instant by more than 0.15 s") << e.what();
+  }
+  // The robot driver stops too: both named, each with its own limit.
+  try
+  {
+    h.at(1.40, 0.02);
+    FAIL();
+  }
+  catch (const std::runtime_error& e)
+  {
+    EXPECT_NE(std::string(e.what()).find("door: the newest state is older than the instant by more than 0.15 s"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("j1: the newest state is older than the instant by more than 0.02 s"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(h.missing({ "j1", "door", "hinge" }), "joint states: no hinge yet");
+  EXPECT_TRUE(h.settledAt(1.29)) << "every joint's next state is due after it";
+  EXPECT_FALSE(h.settledAt(1.35)) << "the door's next state, due at 1.298, may still come";
 }
 
 TEST(JointHistory, HeldAtDependsOnlyOnEarlierSamplesAndSaysWhenItIsFinal)

@@ -283,3 +283,26 @@ TEST(RobotDepthModel, LoadsAnOutsideDescriptionWithDaeVisualsAndStlCollisions)
   setenv("ROS_PACKAGE_PATH", saved.c_str(), 1);
   fs::remove_all(dir);
 }
+
+TEST(RobotDepthModel, TheBackgroundNeedsItsDoorJointsNeverReadsThemAsClosed)
+{
+  const auto sensors = cell_sim::loadSensorsConfig(package() + "/config/sensors.yaml");
+  RobotDepthModel model = makeModel(PaddingConfig());
+  ASSERT_FALSE(model.backgroundJoints().empty());
+  cell_model::JointPositions q;
+  for (const auto& j : model.requiredJoints())
+    q[j] = 0.0;  // the robot's joints, as a robot driver alone publishes them
+  cv::Mat depth;
+  try
+  {
+    model.renderBackground(pinhole(sensors.cameras[0]), Eigen::Isometry3d::Identity(), q, "", depth);
+    FAIL() << "the static cell was drawn without its door joints";
+  }
+  catch (const std::runtime_error& e)
+  {
+    EXPECT_NE(std::string(e.what()).find("no position of " + model.backgroundJoints().front()), std::string::npos) << e.what();
+  }
+  for (const auto& j : model.backgroundJoints())
+    q[j] = 0.0;
+  EXPECT_NO_THROW(model.renderBackground(pinhole(sensors.cameras[0]), Eigen::Isometry3d::Identity(), q, "", depth));
+}

@@ -28,6 +28,8 @@ SafetyManagerConfig readSafetyManagerConfig(cell_model::ConfigReader& r)
   r.get("inputs/scanners/max_age_s", c.scanners.max_age_s);
   r.get("inputs/cell_io/max_age_s", c.cell_io.max_age_s);
   r.get("inputs/joint_states/max_age_s", c.joint_states.max_age_s);
+  for (const std::string& joint : r.keys("inputs/joint_states/per_joint_max_age_s"))
+    r.get("inputs/joint_states/per_joint_max_age_s/" + joint, c.joint_max_age_s[joint]);
   try
   {
     c.validate();

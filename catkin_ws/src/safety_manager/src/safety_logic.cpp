@@ -109,24 +109,13 @@ void SafetyConfig::validate() const
                                      { "cell_io", cell_io }, { "joint_states", joint_states } })
     if (!(watch.max_age_s > 0.0 && watch.max_age_s < 10.0))
       throw std::invalid_argument(std::string("inputs.") + name + ".max_age_s must be in (0, 10) s");
-}
-
-std::string jointStateProblem(const std::vector<std::string>& names, const std::vector<double>& positions,
-                              const std::vector<std::string>& required)
-{
-  if (names.size() != positions.size())
-    return std::to_string(names.size()) + " names but " + std::to_string(positions.size()) + " positions";
-  for (std::size_t i = 0; i < names.size(); ++i)
+  for (const auto& [joint, age] : joint_max_age_s)
   {
-    if (std::find(names.begin(), names.begin() + i, names[i]) != names.begin() + i)
-      return "joint '" + names[i] + "' twice";
-    if (!std::isfinite(positions[i]))
-      return "joint '" + names[i] + "' position not finite";
+    if (std::find(required_joints.begin(), required_joints.end(), joint) == required_joints.end())
+      throw std::invalid_argument("joint_max_age_s: '" + joint + "' is not one of required_joints");
+    if (!(age > 0.0 && age < 10.0))
+      throw std::invalid_argument("joint_max_age_s: '" + joint + "' must be in (0, 10) s");
   }
-  for (const std::string& r : required)
-    if (std::find(names.begin(), names.end(), r) == names.end())
-      return "required joint '" + r + "' missing";
-  return "";
 }
 
 namespace
@@ -235,14 +224,12 @@ void SafetyLogic::onCell(const CellInput& input, double now_s)
 
 std::string SafetyLogic::onJointStates(const std::vector<std::string>& names, const std::vector<double>& positions, double now_s)
 {
-  std::string problem = jointStateProblem(names, positions, config_.required_joints);
+  // Merged per name: a message of some joints (the doors alone) feeds those joints' watchdogs.
+  const std::string problem = joints_.add(names, positions, now_s, now_s);
   if (problem.empty())
-  {
-    joints_at_ = now_s;
     joint_problem_.clear();
-  }
   else
-    joint_problem_ = problem;  // does not feed the watchdog; named when it expires
+    joint_problem_ = problem;  // does not feed the watchdog; named when a joint's expires
   return problem;
 }
 
@@ -339,8 +326,9 @@ SafetyLogic::Faults SafetyLogic::rawFaults(double now_s) const
                         metres(config_.d_max_m + config_.hysteresis_m) +
                         ": a person between them would read as nobody, and full speed could never resume");
   }
-  if (stale("joint states", joints_at_, config_.joint_states, f.camera) && !joint_problem_.empty())  // the virtual robot is unknown
-    f.camera.back() += "; the latest refused: " + joint_problem_;
+  const std::string joints_stale = joints_.stale(config_.required_joints, now_s, config_.jointAges());
+  if (!joints_stale.empty())  // the virtual robot is unknown
+    f.camera.push_back("joint states: " + joints_stale + (joint_problem_.empty() ? "" : "; the latest refused: " + joint_problem_));
   if (!stale("scanners", scanners_at_, config_.scanners, f.scanner) && scanners_)
   {
     if (!scanners_->ok)
@@ -542,7 +530,7 @@ Decision SafetyLogic::evaluate(double now_s)
   if (!started_)
   {
     const Faults raw = rawFaults(now_s);  // the settle time is the start's own debounce
-    const bool good = raw.scanner.empty() && raw.other.empty() && now_s - joints_at_ <= config_.joint_states.max_age_s;
+    const bool good = raw.scanner.empty() && raw.other.empty() && joints_.stale(config_.required_joints, now_s, config_.jointAges()).empty();
     if (!good)
       good_since_ = -1.0;
     else if (good_since_ < 0.0)

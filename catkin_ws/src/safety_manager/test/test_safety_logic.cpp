@@ -936,54 +936,68 @@ TEST(SafetyLogic, ADistanceStampGoingBackIsInvalidUnlessTheDataClockWentBackToo)
   EXPECT_EQ(d.state, "FULL_SPEED");
 }
 
-TEST(JointStates, AJointStateIsUsableOnlyWithEveryRequiredJointFinite)
+TEST(JointStates, AMalformedJointStateIsRefusedAndNamedWhenTheWatchdogExpires)
 {
-  const std::vector<std::string> required = SafetyConfig().required_joints;
-  EXPECT_EQ(jointStateProblem(kJointNames, kJointPositions, required), "");
-  EXPECT_NE(jointStateProblem({}, {}, required).find("required joint 'track_joint' missing"), std::string::npos)
-      << "an empty joint state";
-  const std::vector<std::string> doors{ "sliding_door_left", "sliding_door_right", "hinged_door_left", "hinged_door_right" };
-  EXPECT_NE(jointStateProblem(doors, std::vector<double>(4, 0.0), required).find("missing"), std::string::npos)
-      << "the door joints alone";
-  std::vector<std::string> names = kJointNames;
+  Cell c;
+  c.start();
+  ASSERT_EQ(c.step().state, "FULL_SPEED");
+  c.feed_joints = false;
+  Decision d;
   std::vector<double> positions = kJointPositions;
-  positions.pop_back();
-  EXPECT_NE(jointStateProblem(names, positions, required).find("11 names but 10 positions"), std::string::npos);
-  positions = kJointPositions;
   positions[3] = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_NE(jointStateProblem(names, positions, required).find("'joint_3' position not finite"), std::string::npos);
-  positions[3] = -std::numeric_limits<double>::infinity();
-  EXPECT_NE(jointStateProblem(names, positions, required).find("not finite"), std::string::npos);
-  positions = kJointPositions;
-  names[8] = "joint_2";
-  EXPECT_NE(jointStateProblem(names, positions, required).find("'joint_2' twice"), std::string::npos);
-  names = kJointNames;
-  names.erase(names.begin() + 5);  // joint_5
-  positions.pop_back();
-  EXPECT_NE(jointStateProblem(names, positions, required).find("'joint_5' missing"), std::string::npos);
+  for (int i = 0; i < 10; ++i)
+  {
+    EXPECT_EQ(c.logic.onJointStates(kJointNames, positions, c.t), "joint 'joint_3' position not finite");
+    d = c.step();
+  }
+  EXPECT_EQ(d.state, "COLLABORATIVE_CAP");
+  EXPECT_TRUE(std::any_of(d.reasons.begin(), d.reasons.end(), [](const std::string& r) {
+    return r.find("joint states: track_joint, joint_1, joint_2, joint_3, joint_4, joint_5, joint_6: none for") != std::string::npos &&
+           r.find("the latest refused: joint 'joint_3' position not finite") != std::string::npos;
+  })) << ::testing::PrintToString(d.reasons);
 }
 
-TEST(JointStates, OnlyAUsableJointStateKeepsTheWatchdogAlive)
+TEST(JointStates, SeparatePublishersAreMergedAndEachStoppingIsNamed)
 {
-  for (int kind = 0; kind < 2; ++kind)
+  // The robot driver (its 7 joints, every step) and the door PLC (4 doors, every 4th step), as
+  // separate messages: no fault. The doors are watched with their own, longer age.
+  const std::vector<std::string> robot(kJointNames.begin(), kJointNames.begin() + 7);
+  const std::vector<std::string> doors(kJointNames.begin() + 7, kJointNames.end());
+  for (int stopping = 0; stopping < 2; ++stopping)
   {
-    Cell c;
-    c.start();
-    ASSERT_EQ(c.step().state, "FULL_SPEED");
+    SafetyConfig config = Cell::instantStart();
+    config.required_joints = kJointNames;
+    for (const auto& door : doors)
+      config.joint_max_age_s[door] = 0.3;
+    Cell c(config);
     c.feed_joints = false;
+    bool robot_on = true, doors_on = true;
     Decision d;
-    for (int i = 0; i < 10; ++i)
-    {
-      const std::string problem =
-          kind == 0 ? c.logic.onJointStates({}, {}, c.t)
-                    : c.logic.onJointStates({ "sliding_door_left", "hinged_door_left" }, { 0.0, 0.0 }, c.t);
-      EXPECT_NE(problem.find("required joint 'track_joint' missing"), std::string::npos) << problem;
-      d = c.step();
-    }
-    EXPECT_EQ(d.state, "COLLABORATIVE_CAP") << (kind == 0 ? "empty joint states" : "door joints only");
-    EXPECT_TRUE(std::any_of(d.reasons.begin(), d.reasons.end(), [](const std::string& r) {
-      return r.find("joint states: none for") != std::string::npos && r.find("the latest refused: required joint") != std::string::npos;
-    })) << ::testing::PrintToString(d.reasons);
+    auto run = [&](int steps) {
+      for (int i = 0; i < steps; ++i)
+      {
+        if (robot_on)
+          EXPECT_EQ(c.logic.onJointStates(robot, std::vector<double>(robot.size(), 0.0), c.t), "");
+        if (doors_on && i % 4 == 0)
+          EXPECT_EQ(c.logic.onJointStates(doors, std::vector<double>(doors.size(), 0.0), c.t), "");
+        d = c.step();
+      }
+    };
+    ASSERT_TRUE(c.logic.onCommand(Command::ActivateCommunication, c.t));
+    std::string why;
+    ASSERT_TRUE(c.logic.onCommand(Command::StartMotion, c.t, &why)) << why;
+    run(60);  // 1.8 s: up to full speed
+    EXPECT_EQ(d.state, "FULL_SPEED") << ::testing::PrintToString(d.reasons);
+    (stopping == 0 ? robot_on : doors_on) = false;
+    run(20);  // 0.6 s
+    EXPECT_EQ(d.state, "COLLABORATIVE_CAP") << (stopping == 0 ? "robot" : "doors");
+    const std::string expected = stopping == 0 ? "joint states: track_joint, joint_1, joint_2, joint_3, joint_4, joint_5, joint_6: none for"
+                                               : "joint states: sliding_door_left, sliding_door_right, hinged_door_left, hinged_door_right: none for";
+    EXPECT_TRUE(std::any_of(d.reasons.begin(), d.reasons.end(), [&](const std::string& r) { return r.find(expected) == 0; }))
+        << expected << " not in " << ::testing::PrintToString(d.reasons);
+    const std::string other = stopping == 0 ? "sliding_door_left" : "track_joint";
+    EXPECT_FALSE(std::any_of(d.reasons.begin(), d.reasons.end(), [&](const std::string& r) { return r.find(other) != std::string::npos; }))
+        << "only the stopped publisher's joints are named: " << ::testing::PrintToString(d.reasons);
   }
 }
 

@@ -41,7 +41,7 @@ namespace
 
 struct Params
 {
-  std::string name, first_state, final_state, results_file;
+  std::string name, first_state, final_state, results_file, expect_reason, unexpected_reason;
   double fault_at = 0.0, check_until = 0.0, max_reaction_s = 0.5;
   // The controller's timing (cell_sim::ControllerTiming defaults).
   double speed_change_delay_s = 0.527, protective_stop_delay_s = 0.333, emergency_stop_delay_s = 0.020;
@@ -62,6 +62,8 @@ Params params()
   pnh.getParam("check_until", p.check_until);
   pnh.getParam("max_reaction_s", p.max_reaction_s);
   pnh.getParam("results_file", p.results_file);
+  pnh.getParam("expect_reason", p.expect_reason);
+  pnh.getParam("unexpected_reason", p.unexpected_reason);
   pnh.getParam("speed_change_delay_s", p.speed_change_delay_s);
   pnh.getParam("protective_stop_delay_s", p.protective_stop_delay_s);
   pnh.getParam("emergency_stop_delay_s", p.emergency_stop_delay_s);
@@ -95,6 +97,7 @@ TEST(FaultReaction, EndsInTheDocumentedSafeStateAndTheRobotObeys)
   ros::NodeHandle nh;
   std::mutex mutex;
   std::vector<StateSample> states;  // on change
+  std::set<std::string> reasons_after;  // every rule and reason after the fault
   std::vector<cell_msgs::SpeedCommandConstPtr> commands;
   std::vector<cell_msgs::RobotStatusConstPtr> robot;
   std::vector<std::string> events;
@@ -105,6 +108,11 @@ TEST(FaultReaction, EndsInTheDocumentedSafeStateAndTheRobotObeys)
     if (states.empty() || states.back().state != m->state || states.back().limit_active != (m->speed_limit_active != 0) ||
         states.back().limit_mm_s != m->speed_limit_mm_s)
       states.push_back({ m->header.stamp.toSec(), m->state, m->rule, m->mode, m->speed_limit_active != 0, m->speed_limit_mm_s });
+    if (m->header.stamp.toSec() >= p.fault_at && m->header.stamp.toSec() <= p.check_until)
+    {
+      reasons_after.insert(m->rule);
+      reasons_after.insert(m->reasons.begin(), m->reasons.end());
+    }
   };
   auto on_command = [&](const cell_msgs::SpeedCommandConstPtr& m) {
     std::lock_guard<std::mutex> lock(mutex);
@@ -245,6 +253,15 @@ TEST(FaultReaction, EndsInTheDocumentedSafeStateAndTheRobotObeys)
   EXPECT_GT(before_checked, 20u);
 
   ASSERT_NE(reaction, nullptr) << "no reaction to the fault: " << sequence;
+  {
+    std::string all;
+    for (const auto& r : reasons_after)
+      all += "\n  " + r;
+    if (!p.expect_reason.empty())
+      EXPECT_NE(all.find(p.expect_reason), std::string::npos) << "no rule or reason after the fault names '" << p.expect_reason << "':" << all;
+    if (!p.unexpected_reason.empty())
+      EXPECT_EQ(all.find(p.unexpected_reason), std::string::npos) << "a rule or reason after the fault names '" << p.unexpected_reason << "':" << all;
+  }
   EXPECT_EQ(reaction->state, p.first_state) << sequence;
   const double reaction_s = reaction->stamp - p.fault_at;
   EXPECT_LE(reaction_s, p.max_reaction_s) << sequence;

@@ -91,6 +91,14 @@ private:
         j->name = { "track_joint", "joint_1", "joint_2", "joint_3", "joint_4", "joint_5", "joint_6" };
         j->position = { 0.0, 1.5708, 0.42, -0.3, 0.0, 1.45, 0.0 };
         joints_pub_.publish(j);
+        if (tick % 20 == 0)  // the door PLC, on its own at 10 Hz (merged per name by the safety manager)
+        {
+          sensor_msgs::JointStatePtr d(new sensor_msgs::JointState);
+          d->header.stamp = now;
+          d->name = { "sliding_door_left_joint", "sliding_door_right_joint", "hinged_door_left_joint", "hinged_door_right_joint" };
+          d->position = { 0.0, 0.0, 0.0, 0.0 };
+          joints_pub_.publish(d);
+        }
       }
       if (distance && tick % 4 == 0)
       {

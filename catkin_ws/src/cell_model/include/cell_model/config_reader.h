@@ -81,6 +81,10 @@ public:
   /// A non-empty string.
   void getNonEmpty(const std::string& path, std::string& value);
 
+  /// The keys of the map at `path` (empty when absent); throws ConfigError when it is not a map.
+  /// Read each child with get() (path + "/" + key) to make it known.
+  std::vector<std::string> keys(const std::string& path) const;
+
   /// True when the key is present.
   bool has(const std::string& path) const { return static_cast<bool>(find(path)); }
 

@@ -169,6 +169,10 @@ struct CellSimulatorOptions
   /// scaling were always commanded (speed commands still apply when they come). Only for
   /// component tests, benchmarks and evaluation tools that run without a safety manager.
   bool robot_without_safety = false;
+  /// Joint states as a real cell has them: the robot driver's axes at 200 Hz and, as separate
+  /// messages, the door PLC's door joints at door_joint_rate_hz (false: one message of both).
+  bool split_joint_states = false;
+  double door_joint_rate_hz = 10.0;
 };
 
 class CellSimulator
@@ -320,7 +324,7 @@ private:
 
   std::int64_t now_ns_ = 0;
   std::int64_t duration_ns_ = 0;
-  std::int64_t next_joint_ns_ = 0, next_io_ns_ = 0, next_people_ns_ = 0, next_distance_ns_ = 0;
+  std::int64_t next_joint_ns_ = 0, next_io_ns_ = 0, next_people_ns_ = 0, next_distance_ns_ = 0, next_door_joint_ns_ = 0;
   std::vector<std::int64_t> next_scan_ns_;
   std::int64_t last_command_ns_ = -1;
   bool watchdog_stopped_ = false;

@@ -85,13 +85,13 @@ struct FaultSpec
     CameraBlinded,     ///< `fraction` of the pixels invalid
     CameraDrift,       ///< the camera really sits at its calibrated pose moved by (xyz, rpy)
     JointStatesDelay,  ///< joint states published `delay_s` late (stamped with their true time)
-    JointStatesStop,   ///< no joint states
+    JointStatesStop,   ///< no joint states (target "robot" or "doors": that publisher's, when split)
     ScannerSilent,     ///< no scans
   };
   Type type = Type::CameraSilent;
   double at_s = 0.0;
   double duration_s = kForever;
-  std::string target;  ///< camera or scanner name ("" for joint states)
+  std::string target;  ///< camera or scanner name; for joint states "" (all), "robot" or "doors"
   double rate_hz = 0.0;
   double fraction = 0.0;
   Eigen::Vector3d xyz = Eigen::Vector3d::Zero();

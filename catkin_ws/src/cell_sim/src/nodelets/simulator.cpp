@@ -208,7 +208,7 @@ private:
       safety_channel::refuseUnknownParameters(
           pnh, getName(),
           { "scenario_file", "sensors_file", "nice", "realtime", "lockstep", "lockstep_timeout_s", "exit_at_end",
-            "robot_without_safety", "clock_start_s", "status_period_s", "lockstep_ack_topics", "fault_file", "speed_senders",
+            "robot_without_safety", "split_joint_states", "door_joint_rate_hz", "clock_start_s", "status_period_s", "lockstep_ack_topics", "fault_file", "speed_senders",
             "telegram_max_age_s", "program_senders", "thresholds_file", "qa_model_file", "key_file" });
     }
     catch (const std::invalid_argument& e)
@@ -235,6 +235,9 @@ private:
     // Not a scenario key: a scenario file cannot turn the robot's safety off, only the launch of
     // a component test can.
     robot_without_safety_ = boolParam(pnh, "robot_without_safety", false);
+    // A real cell's layout: the robot driver and the door PLC publish joint states separately.
+    split_joint_states_ = boolParam(pnh, "split_joint_states", false);
+    pnh.param("door_joint_rate_hz", door_joint_rate_hz_, 10.0);
     pnh.param("clock_start_s", clock_start_s_, 1000.0);
     pnh.param("status_period_s", status_period_s_, 1.0);
     std::vector<std::string> ack_topics;
@@ -262,6 +265,8 @@ private:
       }
       CellSimulatorOptions options;
       options.robot_without_safety = robot_without_safety_;
+      options.split_joint_states = split_joint_states_;
+      options.door_joint_rate_hz = door_joint_rate_hz_;
       sim_ = std::make_unique<CellSimulator>(model, loadSensorsConfig(sensors_file), std::move(scenario), options);
     }
     catch (const std::exception& e)
@@ -1438,7 +1443,8 @@ private:
   std::thread thread_;
   int nice_ = 10;
   std::atomic<bool> running_{ false };
-  bool realtime_ = true, lockstep_ = false, exit_at_end_ = true, robot_without_safety_ = false;
+  bool realtime_ = true, lockstep_ = false, exit_at_end_ = true, robot_without_safety_ = false, split_joint_states_ = false;
+  double door_joint_rate_hz_ = 10.0;
   double lockstep_timeout_s_ = 10.0, clock_start_s_ = 1000.0, status_period_s_ = 1.0;
 
   ros::Publisher clock_pub_, joint_pub_, status_pub_, io_pub_, distance_truth_pub_, people_truth_pub_, people_markers_pub_,

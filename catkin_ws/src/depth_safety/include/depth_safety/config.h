@@ -6,6 +6,7 @@
 // rho that does not reach beyond d_max. ROS-free.
 #pragma once
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -30,6 +31,9 @@ struct DepthSafetyConfig
   std::string robot_root_link = "track_carriage";
   std::string tool_mount_link = "tool_mount";
   std::vector<std::string> tools{ "spindle", "fluidjet_lance", "qa_head" };
+  /// Joints published slowly (the door PLC): held this long (data s) where the others may be
+  /// extrapolated only max_joint_extrapolation_s. Joint -> seconds; empty: none.
+  std::map<std::string, double> joint_max_hold_s;
 
   // RobotRender.
   PaddingConfig padding;

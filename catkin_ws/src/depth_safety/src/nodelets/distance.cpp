@@ -86,9 +86,10 @@ private:
     recompute_on_joints_ = config.recompute_on_joint_states;
     const double max_future = config.max_future_stamp_s;
     frame_stamps_ = StampCheck(max_future);
-    // A joint state older than the newest is a fault (the history then starts afresh with the
-    // next one, as after a looping bag).
-    joint_stamps_ = StampCheck(max_future, 0.0);
+    // Joint states come from several publishers (robot driver, door PLC), each with its own
+    // stamps: the history orders them per joint (a joint going back starts its series afresh).
+    joint_stamps_ = StampCheck(max_future);
+    joints_.setMaxHold(config.joint_max_hold_s);
     io_stamps_ = StampCheck(max_future, std::numeric_limits<double>::infinity(), true);  // a state, often latched without a stamp
     tools_ = config.tools;
     faults_ = InputFaults({ kFrame, kJoints, kIO });
@@ -359,7 +360,7 @@ private:
     }
     try
     {
-      const cell_model::JointPositions q = JointHistory::positions(joints_.newest());
+      const cell_model::JointPositions q = joints_.newest();
       parts_->checkJoints(q);
       if (sameJoints(q, last_q_, parts_->requiredJoints()))
       {

@@ -10,10 +10,13 @@
 #include <cstddef>
 #include <optional>
 #include <limits>
+#include <map>
 #include <string>
 #include <vector>
 
 #include "safety_manager/state_file.h"
+
+#include "cell_model/joint_states.h"
 
 namespace safety_manager
 {
@@ -89,21 +92,19 @@ struct SafetyConfig
   /// back are normal: a frame's result after newer joint states'). A data clock that itself goes
   /// back by more than this (a looping bag, a restarted simulator) starts the stamps afresh.
   double max_stamp_step_back_s = 0.1;
-  /// A joint state keeps the joint-state watchdog alive only if it carries all of these (finite,
-  /// names and positions matching, no name twice): the virtual robot needs every one of them, and
-  /// a message of the door joints alone says nothing about the robot.
+  /// Joint states are merged per name (cell_model::JointStateMerger: the robot driver and the door
+  /// PLC publish separately): each of these must keep coming within its own age
+  /// (joint_states.max_age_s, or joint_max_age_s for the joint), or the fault names it.
   std::vector<std::string> required_joints{ "track_joint", "joint_1", "joint_2", "joint_3", "joint_4", "joint_5", "joint_6" };
+  std::map<std::string, double> joint_max_age_s;  ///< per joint, where it differs (a door PLC at 10 Hz)
   InputWatch distance{ 0.1 };       ///< depth_safety/distance (the fused distance)
   InputWatch scanners{ 0.1 };       ///< scanner_zones/state
   InputWatch cell_io{ 0.2 };        ///< cell/io
-  InputWatch joint_states{ 0.05 };  ///< joint_states
+  InputWatch joint_states{ 0.05 };  ///< joint_states (each required joint, unless joint_max_age_s says otherwise)
+  cell_model::JointAges jointAges() const { return { joint_states.max_age_s, joint_max_age_s }; }
   void validate() const;            ///< throws std::invalid_argument naming the field
 };
 
-/// Why a joint state cannot be used for the virtual robot (empty: it can): names and positions of
-/// different sizes, a name twice, a position not finite, or one of `required` missing.
-std::string jointStateProblem(const std::vector<std::string>& names, const std::vector<double>& positions,
-                              const std::vector<std::string>& required);
 
 /// Eq. 10: 0 at or below d_min, (d - d_min) / (d_max - d_min) up to d_max, 1 beyond. NaN gives 0
 /// (unknown is not far).
@@ -255,7 +256,7 @@ private:
   std::optional<DistanceInput> distance_;
   std::optional<ScannerInput> scanners_;
   std::optional<CellInput> cell_;
-  double distance_at_ = -1e9, scanners_at_ = -1e9, cell_at_ = -1e9, joints_at_ = -1e9;
+  double distance_at_ = -1e9, scanners_at_ = -1e9, cell_at_ = -1e9;
   Phase phase_ = Phase::Unknown;
   bool communication_ = false, motion_ = false, speed_limit_ = true, enter_requested_ = false;
   bool latched_ = false;
@@ -273,6 +274,7 @@ private:
   std::optional<double> newest_stamp_;    // the newest accepted distance stamp (data time)
   std::optional<double> data_clock_;      // the newest data clock seen with a distance
   std::string joint_problem_;       // the latest joint state refused, and why
+  cell_model::JointStateMerger joints_;
   std::string last_state_;
   std::vector<Event> events_;
 };

@@ -48,6 +48,7 @@
 
 #include "safety_channel/checked_tf_listener.h"
 #include "safety_channel/ros_params.h"
+#include "cell_model/joint_states.h"
 #include <visualization_msgs/MarkerArray.h>
 
 #include <algorithm>
@@ -349,11 +350,21 @@ private:
         return;
       }
       faults_.accept(kJoints);
-      cell_model::JointPositions q;
-      for (std::size_t i = 0; i < m->name.size(); ++i)
-        q[m->name[i]] = m->position[i];
-      joints_ = q;
-      joints_arrival_ = steadyNow();
+      // Merged per name (the robot driver and the door PLC publish separately): the reference
+      // follows the robot's joints, as old as the oldest of them.
+      const double now = steadyNow();
+      merged_joints_.add(m->name, m->position, m->header.stamp.toSec(), now);
+      const std::string missing = merged_joints_.stale(robot_->requiredJoints(), now, cell_model::JointAges{ 1e9, {} });
+      if (!missing.empty())
+      {
+        joints_problem_ = "joint states: " + missing;
+        return;
+      }
+      double oldest = now;
+      for (const auto& j : robot_->requiredJoints())
+        oldest = std::min(oldest, merged_joints_.joints().at(j).arrival_s);
+      joints_ = merged_joints_.positions();
+      joints_arrival_ = oldest;
     });
   }
 
@@ -626,6 +637,7 @@ private:
   Evaluation last_;
   double last_published_ = -1e9;
   std::optional<bool> doors_open_;
+  cell_model::JointStateMerger merged_joints_;
   std::optional<cell_model::JointPositions> joints_;
   double joints_arrival_ = 0.0;
   std::string tool_, phase_;
