@@ -8,7 +8,7 @@ add_dependencies(tests test_attacker)
 set_target_properties(test_attacker PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/lib/cell_description)
 
 add_rostest_gtest(test_fuzz_inputs test/fuzz_inputs.test test/nodes/fuzz_inputs.cpp)
-target_link_libraries(test_fuzz_inputs ${catkin_LIBRARIES})
+target_link_libraries(test_fuzz_inputs ${catkin_LIBRARIES} yaml-cpp)
 add_rostest_gtest(test_safety_link_loss test/safety_link_loss.test test/nodes/safety_link_loss.cpp)
 target_link_libraries(test_safety_link_loss ${catkin_LIBRARIES})
 add_rostest(test/safety_attack.test DEPENDENCIES test_safety_fig18 test_attacker)

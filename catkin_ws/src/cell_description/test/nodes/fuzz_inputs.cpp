@@ -30,6 +30,7 @@
 #include <sensor_msgs/JointState.h>
 #include <sensor_msgs/LaserScan.h>
 #include <tf2_msgs/TFMessage.h>
+#include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <cmath>
@@ -129,6 +130,26 @@ const std::vector<std::string> kTelegramTopics = { "/safety/speed_telegram", "/r
                                                    "/depth_safety/distance_telegram", "/scanner_zones/state_telegram",
                                                    "/safety/command_telegram", "/safety/request_telegram",
                                                    "/safety/phase_telegram", "/gestures/kinect_outer_left/people_telegram" };
+
+}  // namespace
+
+namespace
+{
+
+// The GenericAnalyzers of a diagnostic_aggregator configuration (their path and startswith
+// prefixes), however deep in AnalyzerGroups.
+void analyzers(const YAML::Node& group, const std::string& path, std::vector<std::pair<std::string, std::vector<std::string>>>& out)
+{
+  for (const auto& kv : group)
+  {
+    const YAML::Node a = kv.second;
+    const std::string here = path + "/" + a["path"].as<std::string>();
+    if (a["type"].as<std::string>() == "diagnostic_aggregator/AnalyzerGroup")
+      analyzers(a["analyzers"], here, out);
+    else
+      out.push_back({ here, a["startswith"].as<std::vector<std::string>>() });
+  }
+}
 
 }  // namespace
 
@@ -414,6 +435,22 @@ TEST(FuzzInputs, TheManagerNeverDiesAndEveryNodeletReportsTheFault)
   std::cout << "fuzz: the simulator rejected " << sim_rejected << " telegrams" << std::endl;
   for (const std::string& n : names)
     std::cout << "fuzz: diagnostics status '" << n << "'" << std::endl;
+  // Every status is under its nodelet's name (not the manager's) and falls into exactly one
+  // group of the cell's aggregator configuration.
+  std::string aggregator_file;
+  ASSERT_TRUE(pnh.getParam("aggregator_config", aggregator_file)) << "~aggregator_config";
+  std::vector<std::pair<std::string, std::vector<std::string>>> groups;
+  analyzers(YAML::LoadFile(aggregator_file)["analyzers"], "", groups);
+  ASSERT_GE(groups.size(), 5u);
+  for (const std::string& n : names)
+  {
+    EXPECT_NE(n.rfind("cell_manager:", 0), 0u) << "a status under the manager's name: " << n;
+    std::vector<std::string> in;
+    for (const auto& [path, prefixes] : groups)
+      if (std::any_of(prefixes.begin(), prefixes.end(), [&](const std::string& p) { return n.rfind(p, 0) == 0; }))
+        in.push_back(path);
+    EXPECT_EQ(in.size(), 1u) << "'" << n << "' is in " << in.size() << " aggregator groups: " << ::testing::PrintToString(in);
+  }
   for (const std::string& e : expected)
   {
     const auto it = reported.find(e);

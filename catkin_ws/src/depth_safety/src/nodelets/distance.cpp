@@ -44,6 +44,7 @@
 #include "depth_safety/robot_depth_model.h"
 
 #include "nodelet_common.h"
+#include "safety_channel/ros_diagnostics.h"
 
 namespace depth_safety
 {
@@ -107,6 +108,8 @@ private:
     tf_ = std::make_unique<tf2_ros::Buffer>();
     tf_listener_ = std::make_unique<safety_channel::CheckedTransformListener>(*tf_);
     pub_ = nh.advertise<cell_msgs::CameraDistance>(camera_ + "/distance", 20);
+    updater_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());  // before the subscriptions: the callbacks tick output_diag_; statuses under this nodelet's name, not the manager's
+    output_diag_ = std::make_unique<safety_channel::OutputDiagnostic>(*updater_, camera_ + "/distance", 20.0, 2000.0, 0.5);
     joint_sub_ = nh.subscribe("joint_states", 400, &Distance::onJointState, this, ros::TransportHints().tcpNoDelay());
     io_sub_ = nh.subscribe("cell/io", 5, &Distance::onCellIO, this);
     filtered_sub_.subscribe(nh, camera_ + "/filtered_depth/image", 5);
@@ -116,7 +119,6 @@ private:
     sync_ = std::make_unique<Sync>(filtered_sub_, robot_sub_, labels_sub_, info_sub_, 10);
     sync_->registerCallback(boost::bind(&Distance::onFrame, this, boost::placeholders::_1, boost::placeholders::_2,
                                         boost::placeholders::_3, boost::placeholders::_4));
-    updater_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh);
     updater_->setHardwareID(camera_);
     updater_->add(camera_ + " distance", this, &Distance::diagnose);
     diagnostics_timer_ = nh.createSteadyTimer(ros::WallDuration(1.0), [this](const ros::SteadyTimerEvent&) {
@@ -419,6 +421,7 @@ private:
     out->obstacle_pixels = static_cast<std::uint32_t>(r.obstacle_pixels);
     out->robot_points = static_cast<std::uint32_t>(r.robot_points);
     out->compute_time_s = seconds;
+    output_diag_->tick(stamp);
     pub_.publish(out);  // last touch: the message belongs to the subscribers now
   }
 
@@ -428,6 +431,7 @@ private:
     out->valid = false;
     out->reason = reason;
     out->distance_m = std::numeric_limits<double>::quiet_NaN();
+    output_diag_->tick(stamp);
     pub_.publish(out);
   }
 
@@ -452,6 +456,7 @@ private:
   using Sync = message_filters::TimeSynchronizer<sensor_msgs::Image, sensor_msgs::Image, sensor_msgs::Image, sensor_msgs::CameraInfo>;
   std::unique_ptr<Sync> sync_;
   std::unique_ptr<diagnostic_updater::Updater> updater_;
+  std::unique_ptr<safety_channel::OutputDiagnostic> output_diag_;
   std::string config_hash_;  // of config/depth_safety.yaml as in force (the same in every nodelet of the pipeline)
   ros::SteadyTimer diagnostics_timer_;
 

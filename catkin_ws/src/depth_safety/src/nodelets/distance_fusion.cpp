@@ -44,6 +44,7 @@
 #include "depth_safety/input_checks.h"
 
 #include "nodelet_common.h"
+#include "safety_channel/ros_diagnostics.h"
 
 namespace depth_safety
 {
@@ -123,6 +124,8 @@ private:
     faults_ = InputFaults(inputs);
     status_stamps_ = StampCheck(max_future, std::numeric_limits<double>::infinity(), true);  // only its speed is used
     pub_ = nh.advertise<cell_msgs::FusedDistance>("depth_safety/distance", 50);
+    updater_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());  // before the subscriptions: the callbacks tick output_diag_; statuses under this nodelet's name, not the manager's
+    output_diag_ = std::make_unique<safety_channel::OutputDiagnostic>(*updater_, "depth_safety/distance", min_rate, 5000.0, 0.5);
     telegram_.start(nh, "depth_safety/distance_telegram", getName(), key, receiver);
     markers_pub_ = nh.advertise<visualization_msgs::MarkerArray>("depth_safety/markers", 2);
     for (std::size_t i = 0; i < c.cameras.size(); ++i)
@@ -144,7 +147,6 @@ private:
       display_d_max_m_ = m->d_max_m;
     };
     subs_.push_back(nh.subscribe<cell_msgs::SafetyState>("safety/state", 2, on_state));
-    updater_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh);
     updater_->setHardwareID("inner cameras");
     updater_->add("depth distance fusion", this, &DistanceFusionNodelet::diagnose);
     timer_ = nh.createSteadyTimer(ros::WallDuration(1.0 / min_rate), [this](const ros::SteadyTimerEvent&) { onTimer(); });
@@ -383,6 +385,7 @@ private:
     if (r.discontinuity)
       NODELET_WARN_THROTTLE(2.0, "distance fusion: discontinuity: %s", r.discontinuity_reason.c_str());
     const bool markers = now - last_marker_steady_ >= marker_period_s_ && markers_pub_.getNumSubscribers() > 0;
+    output_diag_->tick(out->header.stamp);
     // The telegram first: publishing `out` hands it to the subscribers.
     if (!telegram_.publish(*out))
       NODELET_WARN_THROTTLE(10.0, "distance fusion: telegram not sent: %s", telegram_.status().c_str());
@@ -487,6 +490,7 @@ private:
   safety_channel::TelegramPublisher<cell_msgs::FusedDistance> telegram_;
   std::vector<ros::Subscriber> subs_;
   std::unique_ptr<diagnostic_updater::Updater> updater_;
+  std::unique_ptr<safety_channel::OutputDiagnostic> output_diag_;
   ros::SteadyTimer timer_;
   double period_s_ = 0.02, marker_period_s_ = 0.1;
   std::mutex mutex_;  // guards everything below and the fusion

@@ -36,6 +36,7 @@
 #include "depth_safety/sensor_health.h"
 
 #include "nodelet_common.h"
+#include "safety_channel/ros_diagnostics.h"
 
 namespace depth_safety
 {
@@ -90,6 +91,8 @@ private:
 
     filtered_pub_ = nh.advertise<sensor_msgs::Image>(camera_ + "/filtered_depth/image", 5);
     health_pub_ = nh.advertise<cell_msgs::SensorHealth>(camera_ + "/health", 10);
+    updater_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());  // before the subscriptions: the callbacks tick output_diag_; statuses under this nodelet's name, not the manager's
+    output_diag_ = std::make_unique<safety_channel::OutputDiagnostic>(*updater_, camera_ + "/filtered_depth/image", health_config_.min_rate_hz, 100.0, 0.5);
     real_sub_.subscribe(nh, camera_ + "/depth/image_raw", 5);
     virtual_sub_.subscribe(nh, camera_ + "/robot_depth/nearest", 5);
     background_sub_.subscribe(nh, camera_ + "/background_depth/image", 5);
@@ -98,7 +101,6 @@ private:
     sync_->registerCallback(boost::bind(&RobotFilter::onPair, this, boost::placeholders::_1, boost::placeholders::_2,
                                         boost::placeholders::_3));
     info_sub_ = nh.subscribe(camera_ + "/depth/camera_info", 5, &RobotFilter::onInfo, this);
-    updater_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh);
     updater_->setHardwareID(camera_);
     updater_->add(camera_ + " depth health", this, &RobotFilter::diagnose);
     timer_ = nh.createSteadyTimer(ros::WallDuration(1.0 / health_rate), [this](const ros::SteadyTimerEvent&) {
@@ -265,6 +267,7 @@ private:
         faults_.accept(kBackground);
         last_filtered_steady_ = steadyNow();
       }
+      output_diag_->tick(out->header.stamp);
       filtered_pub_.publish(out);  // last touch: the message belongs to the subscribers now
       publishHealth();
     }
@@ -355,6 +358,7 @@ private:
   std::unique_ptr<Sync> sync_;
   ros::Subscriber info_sub_;
   std::unique_ptr<diagnostic_updater::Updater> updater_;
+  std::unique_ptr<safety_channel::OutputDiagnostic> output_diag_;
   ros::SteadyTimer timer_;
   std::mutex mutex_;  // guards everything below and health_
   double last_filtered_steady_ = -1.0;

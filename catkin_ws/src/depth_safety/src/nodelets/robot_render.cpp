@@ -60,6 +60,7 @@
 #include "depth_safety/robot_depth_model.h"
 
 #include "nodelet_common.h"
+#include "safety_channel/ros_diagnostics.h"
 
 namespace depth_safety
 {
@@ -123,6 +124,8 @@ private:
     labels_pub_ = nh.advertise<sensor_msgs::Image>(camera_ + "/robot_depth/labels", 5);
     nearest_pub_ = nh.advertise<sensor_msgs::Image>(camera_ + "/robot_depth/nearest", 5);
     background_pub_ = nh.advertise<sensor_msgs::Image>(camera_ + "/background_depth/image", 5);
+    updater_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());  // before the subscriptions: the callbacks tick output_diag_; statuses under this nodelet's name, not the manager's
+    output_diag_ = std::make_unique<safety_channel::OutputDiagnostic>(*updater_, camera_ + "/robot_depth/image", 20.0, 100.0, 0.5);
     joint_sub_ = nh.subscribe("joint_states", 400, &RobotRender::onJointState, this);
     io_sub_ = nh.subscribe("cell/io", 5, &RobotRender::onCellIO, this);
     // Frames and joint states on the one single-threaded queue, in the order they come: a frame
@@ -131,7 +134,6 @@ private:
     info_sub_.subscribe(nh, camera_ + "/depth/camera_info", 5);
     sync_ = std::make_unique<message_filters::TimeSynchronizer<sensor_msgs::Image, sensor_msgs::CameraInfo>>(image_sub_, info_sub_, 10);
     sync_->registerCallback(boost::bind(&RobotRender::onFrame, this, boost::placeholders::_1, boost::placeholders::_2));
-    updater_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh);
     updater_->setHardwareID(camera_);
     updater_->add(camera_ + " robot render", this, &RobotRender::diagnose);
     diagnostics_timer_ = nh.createSteadyTimer(ros::WallDuration(1.0), [this](const ros::SteadyTimerEvent&) {
@@ -445,6 +447,7 @@ private:
       for (const sensor_msgs::ImagePtr& m : { images.robot, images.nearest, images.labels, images.background })
         m->header = image->header;
       // Published as the last step.
+      output_diag_->tick(image->header.stamp);
       background_pub_.publish(images.background);
       nearest_pub_.publish(images.nearest);
       labels_pub_.publish(images.labels);
@@ -498,6 +501,7 @@ private:
   std::unique_ptr<safety_channel::CheckedTransformListener> tf_listener_;  // no /tf message can crash the manager
   ros::Publisher pub_, nearest_pub_, labels_pub_, background_pub_;
   std::unique_ptr<diagnostic_updater::Updater> updater_;
+  std::unique_ptr<safety_channel::OutputDiagnostic> output_diag_;
   std::string config_hash_;  // of config/depth_safety.yaml as in force (the same in every nodelet of the pipeline)
   ros::SteadyTimer diagnostics_timer_;
   cv::Mat background_;  // guarded by render_mutex_

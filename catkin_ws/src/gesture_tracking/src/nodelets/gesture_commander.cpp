@@ -138,7 +138,7 @@ class GestureCommanderNodelet : public nodelet::Nodelet
     command_telegram_.start(nh, "safety/command_telegram", getName(), key, receiver);
     state_pub_ = nh.advertise<std_msgs::String>("/gestures/state", 1, true);
     publishState();
-    updater_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh);
+    updater_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());  // statuses under this nodelet's name, not the manager's
     updater_->setHardwareID("outer cameras");
     updater_->add("gesture commander", this, &GestureCommanderNodelet::diagnose);
     // Subscriptions last, under the lock: their callbacks may start at once on the workers.

@@ -117,7 +117,7 @@ class GestureTrackerNodelet : public nodelet::Nodelet
     people_pub_ = nh.advertise<cell_msgs::PersonArray>("/gestures/" + camera_ + "/people", 5);
     people_telegram_.start(nh, "/gestures/" + camera_ + "/people_telegram", getName(), key, receiver);
     markers_pub_ = nh.advertise<visualization_msgs::MarkerArray>("/gestures/" + camera_ + "/markers", 2);
-    updater_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh);
+    updater_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());  // statuses under this nodelet's name, not the manager's
     updater_->setHardwareID(camera_);
     updater_->add(camera_ + " gesture tracker", this, &GestureTrackerNodelet::diagnose);
     diagnostics_timer_ = nh.createSteadyTimer(ros::WallDuration(1.0), [this](const ros::SteadyTimerEvent&) {

@@ -48,6 +48,7 @@
 
 #include "safety_channel/ros_channel.h"
 #include "safety_channel/ros_params.h"
+#include "safety_channel/ros_diagnostics.h"
 #include "safety_manager/config.h"
 #include "safety_manager/event_log.h"
 #include "safety_manager/safety_logic.h"
@@ -173,7 +174,8 @@ private:
     robot_tx_.start(nh, "robot/request_telegram", getName(), key, controller);
     phase_tx_.start(nh, "safety/phase_telegram", getName(), key, phase_receiver);
     logic_->setPhase(parsePhase(phase), ros::SteadyTime::now().toSec());
-    updater_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh);
+    updater_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());  // statuses under this nodelet's name, not the manager's
+    output_diag_ = std::make_unique<safety_channel::OutputDiagnostic>(*updater_, "safety/state", rate * 0.5, 1e5, 0.5);
     updater_->setHardwareID("safety manager");
     updater_->add("safety manager", this, &SafetyManagerNodelet::diagnose);
     updater_->add("safety manager channels", this, &SafetyManagerNodelet::diagnoseChannels);
@@ -505,6 +507,7 @@ private:
       NODELET_ERROR_THROTTLE(5.0, "safety manager: event log: %s", log.error.c_str());
     speed_tx_.publish(*cmd);  // the robot obeys this one
     speed_pub_.publish(cmd);  // last touch of each: they belong to the subscribers now
+    output_diag_->tick(state->header.stamp);
     state_pub_.publish(state);
   }
 
@@ -620,6 +623,7 @@ private:
   safety_channel::TelegramSubscriber<cell_msgs::SafetyRequest> request_rx_;
   ros::Subscriber io_sub_, joints_sub_;
   std::unique_ptr<diagnostic_updater::Updater> updater_;
+  std::unique_ptr<safety_channel::OutputDiagnostic> output_diag_;
   ros::SteadyTimer timer_, slow_timer_;
   std::mutex mutex_;
   Decision last_;

@@ -48,6 +48,7 @@
 
 #include "safety_channel/checked_tf_listener.h"
 #include "safety_channel/ros_params.h"
+#include "safety_channel/ros_diagnostics.h"
 #include "cell_model/joint_states.h"
 #include <visualization_msgs/MarkerArray.h>
 
@@ -220,7 +221,8 @@ private:
     markers_pub_ = nh.advertise<visualization_msgs::MarkerArray>("scanner_zones/markers", 2);
     for (std::size_t i = 0; i < core_->scannerCount(); ++i)
       health_pubs_.push_back(nh.advertise<cell_msgs::SensorHealth>(core_->config().scanners[i] + "/health", 10));
-    updater_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh);
+    updater_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());  // statuses under this nodelet's name, not the manager's
+    output_diag_ = std::make_unique<safety_channel::OutputDiagnostic>(*updater_, "scanner_zones/state", watchdog_rate, 5000.0, 0.5);
     updater_->setHardwareID("laser scanners");
     updater_->add("scanner zones", this, &ScannerZonesNodelet::diagnose);
     // Subscriptions last: their callbacks start on the manager's workers at once, while this
@@ -484,6 +486,7 @@ private:
       NODELET_WARN_THROTTLE(2.0, "scanner zones: not trusted: %s", all.c_str());
     }
     // The telegram first: publishing `msg` hands it to the subscribers.
+    output_diag_->tick(msg->header.stamp);
     if (!state_telegram_.publish(*msg))
       NODELET_WARN_THROTTLE(10.0, "scanner zones: telegram not sent: %s", state_telegram_.status().c_str());
     state_pub_.publish(msg);  // last touch: the message belongs to the subscribers now
@@ -632,6 +635,7 @@ private:
   safety_channel::TelegramPublisher<cell_msgs::ScannerZones> state_telegram_;
   safety_channel::TelegramSubscriber<cell_msgs::SafetyRequest> phase_rx_;
   std::unique_ptr<diagnostic_updater::Updater> updater_;
+  std::unique_ptr<safety_channel::OutputDiagnostic> output_diag_;
   ros::SteadyTimer watchdog_, markers_timer_;
   std::mutex mutex_;  // guards everything below and the core
   Evaluation last_;
