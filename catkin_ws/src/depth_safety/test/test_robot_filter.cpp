@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <sstream>
 
 #include "cell_model/resource_path.h"
 #include "cell_sim/cell_simulator.h"
@@ -305,4 +306,52 @@ TEST(RobotDepthModel, TheBackgroundNeedsItsDoorJointsNeverReadsThemAsClosed)
   for (const auto& j : model.backgroundJoints())
     q[j] = 0.0;
   EXPECT_NO_THROW(model.renderBackground(pinhole(sensors.cameras[0]), Eigen::Isometry3d::Identity(), q, "", depth));
+}
+
+TEST(RobotDepthModel, ADescriptionWhoseRootIsNotTheCellRendersTheSameWithTheCameraInItsRoot)
+{
+  // The shipped cell under a new root `site` that places it 1.2 m, -0.5 m and 30 degrees away, as
+  // a stock support package's root placed by a TF would be. The nodelets look the camera up in
+  // the description's root frame: the images must be those of the cell-rooted description.
+  std::ifstream in(package() + "/urdf/cell.urdf");
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string urdf = text.str();
+  const std::size_t at = urdf.find('>', urdf.find("<robot")) + 1;
+  urdf.insert(at, R"(<link name="site"/><joint name="site_to_cell" type="fixed"><parent link="site"/><child link="cell"/>)"
+                  R"(<origin xyz="1.2 -0.5 0" rpy="0 0 0.5236"/></joint>)");
+  const cell_model::CellModel moved = cell_model::CellModel::fromString(urdf);
+  ASSERT_EQ(moved.rootLink(), "site");
+  const Eigen::Isometry3d site_T_cell = Eigen::Translation3d(1.2, -0.5, 0.0) * Eigen::AngleAxisd(0.5236, Eigen::Vector3d::UnitZ());
+  RobotDepthModel a = makeModel(PaddingConfig());
+  RobotDepthModel b(moved, moved.subtreeLinks("track_carriage"), kTools, "tool_mount", PaddingConfig(), 512, 424);
+  const auto sensors = cell_sim::loadSensorsConfig(package() + "/config/sensors.yaml");
+  cell_sim::Scenario scenario = cell_sim::loadScenario(package() + "/config/scenarios/default.yaml");
+  scenario.duration_s = 0.2;
+  scenario.people.clear();
+  scenario.sensors.cameras = { "kinect_inner_left" };
+  cell_sim::CellSimulator sim(cell(), sensors, scenario, depth_safety::testing::withoutSafetyManager());
+  cell_model::JointPositions q = simAxes(sim);
+  for (const auto& j : a.backgroundJoints())
+    q[j] = 0.0;
+  const Eigen::Isometry3d cell_T_optical = sim.calibratedCameraPose("kinect_inner_left");
+  cv::Mat robot_a, robot_b, background_a, background_b;
+  a.render(pinhole(sensors.cameras[0]), cell_T_optical, q, scenario.robot.tool, robot_a);
+  b.render(pinhole(sensors.cameras[0]), site_T_cell * cell_T_optical, q, scenario.robot.tool, robot_b);
+  a.renderBackground(pinhole(sensors.cameras[0]), cell_T_optical, q, scenario.robot.tool, background_a);
+  b.renderBackground(pinhole(sensors.cameras[0]), site_T_cell * cell_T_optical, q, scenario.robot.tool, background_b);
+  ASSERT_GT(cv::countNonZero(robot_a > 0.0f), 1000) << "the robot is in view";
+  cv::Mat diff;
+  cv::absdiff(robot_a, robot_b, diff);
+  double max_diff = 0.0;
+  cv::minMaxLoc(diff, nullptr, &max_diff);
+  EXPECT_LT(max_diff, 1e-3) << "robot depth, m";
+  cv::absdiff(background_a, background_b, diff);
+  cv::minMaxLoc(diff, nullptr, &max_diff);
+  EXPECT_LT(max_diff, 1e-3) << "background depth, m";
+  // Rendered with the camera in the cell frame instead, the moved description is elsewhere.
+  b.render(pinhole(sensors.cameras[0]), cell_T_optical, q, scenario.robot.tool, robot_b);
+  cv::absdiff(robot_a, robot_b, diff);
+  cv::minMaxLoc(diff, nullptr, &max_diff);
+  EXPECT_GT(max_diff, 0.1);
 }

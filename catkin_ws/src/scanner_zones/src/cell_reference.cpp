@@ -82,13 +82,28 @@ CellReference::CellReference(const cell_model::CellModel& model, const depth_saf
   const int rows = static_cast<int>(std::ceil((config_.max_xy.y() - config_.min_xy.y()) / config_.resolution_m));
   static_raster_ = cv::Mat::zeros(rows, cols, CV_8U);
   moving_raster_ = cv::Mat::zeros(rows, cols, CV_8U);
+  cutStatic();
+}
+
+void CellReference::cutStatic()
+{
   // Static links do not depend on joint positions: any will do.
   const cell_model::LinkPoses poses = model_.linkPoses({}, true);
   std::vector<Eigen::Isometry3d> link_poses;
   for (const auto& shape : shapes_)
-    link_poses.push_back(poses.at(shape.link));
+    link_poses.push_back(cell_T_root_ * poses.at(shape.link));
   static_outlines_ = cut(static_shapes_, link_poses);
+  static_raster_.setTo(0);
   drawPieces(static_outlines_, static_raster_);
+}
+
+void CellReference::setRootPose(const Eigen::Isometry3d& cell_T_root)
+{
+  if (cell_T_root.isApprox(cell_T_root_, 1e-12))
+    return;
+  cell_T_root_ = cell_T_root;
+  cutStatic();
+  ready_ = false;  // the moving parts follow at the next update()
 }
 
 CellReference::~CellReference() = default;
@@ -168,7 +183,7 @@ void CellReference::update(const cell_model::JointPositions& q, const std::strin
   {
     const std::string& link = shapes_[s].link;
     const auto part = part_index.find(link);
-    link_poses[s] = part != part_index.end() ? part_poses[part->second] : all.at(link);
+    link_poses[s] = cell_T_root_ * (part != part_index.end() ? part_poses[part->second] : all.at(link));
     const bool is_robot = part != part_index.end() && (!robot_.isTool(part->second) || link == mounted_tool);
     if (is_robot)  // the footprint from each shape's bounding box: a little larger, far cheaper
     {

@@ -266,6 +266,8 @@ void ScannerZones::onJoints(const cell_model::JointPositions& q, const std::stri
   }
 }
 
+void ScannerZones::setRootPose(const Eigen::Isometry3d& cell_T_root) { reference_->setRootPose(cell_T_root); }
+
 void ScannerZones::onBadJoints(const std::string& why)
 {
   reference_problem_ = "joint state rejected: " + why;

@@ -244,6 +244,39 @@ TEST(CellReference, TheDescriptionCutAtTheScanPlaneFollowsTheJoints)
   EXPECT_NEAR(footprint.distanceTo({ 1.0, 0.0 }), 0.8, 1e-6);
 }
 
+TEST(CellReference, ADescriptionWhoseRootIsNotTheCellIsPlacedByItsRootPose)
+{
+  // The same cell, described as a stock support package would: its root `base` sits 0.7 m along
+  // x and 0.4 m along y of the cell, turned by 90 degrees, and the geometry is given relative to
+  // it. With the root's pose (the TF from cell to base) the cut must be the cell's, as above.
+  const char* kMoved = R"(<?xml version="1.0"?>
+<robot name="moved">
+  <link name="base"/>
+  <link name="wall"><collision><origin xyz="-0.4 -0.8 0.5"/><geometry><box size="1.0 0.1 1.0"/></geometry></collision></link>
+  <joint name="base_to_wall" type="fixed"><parent link="base"/><child link="wall"/></joint>
+  <link name="carriage"><collision><origin xyz="-1.4 0.7 0.5"/><geometry><box size="0.4 0.4 1.0"/></geometry></collision></link>
+  <joint name="track" type="prismatic"><parent link="base"/><child link="carriage"/><axis xyz="0 -1 0"/>
+    <limit lower="-1.5" upper="1.5" effort="1" velocity="1"/></joint>
+</robot>)";
+  const cell_model::CellModel model = cell_model::CellModel::fromString(kMoved);
+  ASSERT_EQ(model.rootLink(), "base");
+  const depth_safety::RobotParts robot{ model, { "carriage" }, {}, "carriage" };
+  Mini m;
+  CellReference ref(model, robot, m.config.reference);
+  const Eigen::Isometry3d cell_T_base = Eigen::Translation3d(0.7, 0.4, 0.0) * Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ());
+  EXPECT_FALSE(ref.isReference({ 1.5, 0.2 })) << "unplaced, the wall is elsewhere";
+  ref.setRootPose(cell_T_base);
+  EXPECT_TRUE(ref.isReference({ 1.5, 0.2 })) << "inside the wall";
+  EXPECT_TRUE(ref.isReference({ 1.58, 0.2 }));
+  EXPECT_FALSE(ref.isReference({ 1.75, 0.2 }));
+  ref.update({ { "track", 1.0 } }, "");
+  EXPECT_FALSE(ref.isReference({ 0.2, -1.0 }));
+  EXPECT_TRUE(ref.isReference({ 1.2, -1.0 })) << "the carriage, moved along the cell's x";
+  const Region footprint(ref.robotFootprint());
+  EXPECT_TRUE(footprint.contains({ 1.0, -1.0 }));
+  EXPECT_NEAR(footprint.distanceTo({ 1.0, 0.0 }), 0.8, 1e-6);
+}
+
 TEST(ScannerZones, APersonInTheCabinAndEveryFaultSaysNotOk)
 {
   Mini m;

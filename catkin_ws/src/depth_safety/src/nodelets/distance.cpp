@@ -99,6 +99,7 @@ private:
     try
     {
       const auto model = cell_model::CellModel::fromString(description);
+      root_frame_ = model.rootLink();
       parts_ = std::make_unique<RobotParts>(model, model.subtreeLinks(config.robot_root_link), config.tools, config.tool_mount_link);
     }
     catch (const std::exception& e)
@@ -264,6 +265,10 @@ private:
           throw std::runtime_error("robot label " + std::to_string(p.link + 1) + " names no robot part: " +
                                    "RobotRender and Distance must share robot_root_link and tools");
       cell_T_optical_ = tf2::transformToEigen(tf_->lookupTransform(fixed_frame_, filtered->header.frame_id, filtered->header.stamp));
+      // The link poses are the description's root's (placed by TF when it is not the fixed frame).
+      root_T_optical_ = root_frame_ == fixed_frame_
+                            ? cell_T_optical_
+                            : tf2::transformToEigen(tf_->lookupTransform(root_frame_, filtered->header.frame_id, filtered->header.stamp));
       if (!io_seen_)
         throw std::runtime_error("no cell/io yet: the mounted tool is unknown");
       // As RobotRender took them (JointHistory::heldAt), so that the motion re-projected later is
@@ -370,7 +375,7 @@ private:
         return;
       }
       const auto t0 = std::chrono::steady_clock::now();
-      const auto motion = RobotParts::motionInCamera(frame_poses_, parts_->poses(q, frame_tool_), cell_T_optical_);
+      const auto motion = RobotParts::motionInCamera(frame_poses_, parts_->poses(q, frame_tool_), root_T_optical_);
       moveRobotPoints(intrinsics_, frame_points_, motion, moved_points_);
       const DistanceResult r = fast_->compute(moved_points_);
       const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -440,7 +445,7 @@ private:
   static constexpr const char* kJoints = "joint_states";
   static constexpr const char* kIO = "cell/io";
 
-  std::string camera_, fixed_frame_, optical_frame_;
+  std::string camera_, fixed_frame_, optical_frame_, root_frame_;
   std::vector<std::string> tools_;
   DistanceConfig config_;
   ObstacleConfig obstacle_config_;
@@ -474,7 +479,8 @@ private:
   std::vector<RobotPoint> frame_points_, moved_points_;
   cell_model::JointPositions last_q_;
   std::vector<Eigen::Isometry3d> frame_poses_;
-  Eigen::Isometry3d cell_T_optical_ = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d cell_T_optical_ = Eigen::Isometry3d::Identity();  // outputs are in the fixed frame
+  Eigen::Isometry3d root_T_optical_ = Eigen::Isometry3d::Identity();  // the link poses' frame
   DistanceResult last_result_;
   ros::Time last_joint_stamp_;
   StampCheck frame_stamps_, joint_stamps_, io_stamps_;

@@ -111,6 +111,9 @@ private:
     try
     {
       const auto model = cell_model::CellModel::fromString(description);
+      // The link poses are the description's root's: the camera is placed in that frame too,
+      // by TF (a stock support package's root is not at the cell's origin).
+      root_frame_ = model.rootLink();
       model_ = std::make_unique<RobotDepthModel>(model, model.subtreeLinks(config.robot_root_link), config.tools,
                                                  config.tool_mount_link, config.padding, 1024, 1024);
     }
@@ -271,7 +274,7 @@ private:
       // The camera pose at the coming stamp is not known yet: take the latest, which the frame's
       // own must then equal. Looked up before the comparison: the images made ahead stand only
       // while every input, the pose too, is the same.
-      inputs.pose = tf2::transformToEigen(tf_->lookupTransform(fixed_frame_, last_frame_->frame_id, ros::Time(0)));
+      inputs.pose = tf2::transformToEigen(tf_->lookupTransform(root_frame_, last_frame_->frame_id, ros::Time(0)));
       if (ahead_ && ahead_->inputs.sameAs(inputs))
         return;
       std_msgs::Header header = *last_frame_;
@@ -421,7 +424,7 @@ private:
       inputs.stamp = image->header.stamp;
       inputs.camera = depth_render::PinholeCamera{ static_cast<int>(info->width), static_cast<int>(info->height), info->K[0],
                                                    info->K[4], info->K[2], info->K[5], 0.2, 12.0 };
-      inputs.pose = tf2::transformToEigen(tf_->lookupTransform(fixed_frame_, image->header.frame_id, image->header.stamp));
+      inputs.pose = tf2::transformToEigen(tf_->lookupTransform(root_frame_, image->header.frame_id, image->header.stamp));
       {
         // The joint positions of the frame are those of the newest joint state at or before its
         // stamp (JointHistory::heldAt): the same whatever comes after, so that a replay gives the
@@ -484,7 +487,7 @@ private:
   static constexpr const char* kJoints = "joint_states";
   static constexpr const char* kIO = "cell/io";
 
-  std::string camera_, fixed_frame_, optical_frame_;
+  std::string camera_, fixed_frame_, optical_frame_, root_frame_;
   std::vector<std::string> tools_;
   double max_extrapolation_s_ = 0.02;
   bool render_ahead_ = true;

@@ -47,6 +47,12 @@ public:
   void update(const cell_model::JointPositions& q, const std::string& mounted_tool);
   bool ready() const { return ready_; }
 
+  /// Where the description's root link sits in the cell frame (the TF from `cell` to it: a stock
+  /// support package's root is placed by a TF, not at the cell's origin). Identity by default;
+  /// the static outlines are cut again when it changes, the moving ones at the next update().
+  void setRootPose(const Eigen::Isometry3d& cell_T_root);
+  const Eigen::Isometry3d& rootPose() const { return cell_T_root_; }
+
   /// Whether a scan point at `p` (cell frame, m) belongs to the cell; only after update().
   bool isReference(const Eigen::Vector2d& p) const;
   /// The robot (with its mounted tool) projected onto the floor: the convex hull of its shapes'
@@ -62,7 +68,10 @@ private:
   cv::Point toRaster(const Eigen::Vector2d& p) const;  // column = x, row = y
   std::vector<Polygon> cut(const std::vector<std::size_t>& shapes, const std::vector<Eigen::Isometry3d>& link_poses) const;
 
+  void cutStatic();
+
   ReferenceConfig config_;
+  Eigen::Isometry3d cell_T_root_ = Eigen::Isometry3d::Identity();
   const depth_safety::RobotParts& robot_;
   cell_model::CellModel model_;
   std::vector<cell_model::LinkShape> shapes_;

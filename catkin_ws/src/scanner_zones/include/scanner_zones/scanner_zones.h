@@ -88,6 +88,8 @@ public:
   /// A joint state that was rejected (the nodelet says why): the reference is unknown until the
   /// next good one.
   void onBadJoints(const std::string& why);
+  /// The description's root in the cell frame (CellReference::setRootPose).
+  void setRootPose(const Eigen::Isometry3d& cell_T_root);
   /// The doors and the working phase ("" while unknown) choose the zone bank.
   void setCellState(bool any_door_open, const std::string& phase);
   /// A cell state that was rejected (a malformed cell I/O; the nodelet says why): a fault until

@@ -332,6 +332,17 @@ private:
   // The newest joint state (or why it was rejected) to the core. Caller holds mutex_.
   void applyJoints()
   {
+    // A description whose root is not the cell frame (a stock support package) is placed by TF.
+    if (model_->rootLink() != "cell")
+      try
+      {
+        core_->setRootPose(tf2::transformToEigen(tf_->lookupTransform("cell", model_->rootLink(), ros::Time(0))));
+      }
+      catch (const tf2::TransformException& e)
+      {
+        core_->onBadJoints("no TF from cell to the description's root '" + model_->rootLink() + "': " + e.what());
+        return;
+      }
     if (!joints_problem_.empty())
       core_->onBadJoints(joints_problem_);
     else if (joints_.has_value())
