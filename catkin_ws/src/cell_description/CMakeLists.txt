@@ -57,6 +57,8 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_distance_in_the_graph ${catkin_LIBRARIES})
   add_rostest_gtest(test_distance_discontinuity test/distance_discontinuity.test test/nodes/distance_discontinuity.cpp)
   target_link_libraries(test_distance_discontinuity ${catkin_LIBRARIES})
+  add_rostest_gtest(test_walkers_no_camera_fault test/walkers_no_camera_fault.test test/nodes/walkers_no_camera_fault.cpp)
+  target_link_libraries(test_walkers_no_camera_fault ${catkin_LIBRARIES})
   add_rostest_gtest(test_render_ahead_matches test/render_ahead.test test/nodes/render_ahead_matches.cpp)
   target_link_libraries(test_render_ahead_matches ${catkin_LIBRARIES})
   add_rostest_gtest(test_scanner_zones_in_the_graph test/scanner_zones_in_the_graph.test test/nodes/scanner_zones_in_the_graph.cpp)
@@ -95,7 +97,7 @@ if(CATKIN_ENABLE_TESTING)
       "camera_low_rate person_near EMERGENCY_STOP EMERGENCY_STOP"
       "camera_blinded empty_cell_fast COLLABORATIVE_CAP COLLABORATIVE_CAP"
       "camera_blinded person_near EMERGENCY_STOP EMERGENCY_STOP"
-      "camera_drift empty_cell_fast COLLABORATIVE_CAP PROTECTIVE_STOP"
+      "camera_drift empty_cell_fast COLLABORATIVE_CAP COLLABORATIVE_CAP"
       "camera_drift person_near EMERGENCY_STOP EMERGENCY_STOP"
       "joint_states_delay empty_cell_fast COLLABORATIVE_CAP COLLABORATIVE_CAP"
       "joint_states_delay person_near EMERGENCY_STOP EMERGENCY_STOP"

@@ -4,6 +4,7 @@ project(cell_msgs)
 find_package(catkin REQUIRED COMPONENTS geometry_msgs message_generation std_msgs)
 
 add_message_files(FILES
+  CalibrationCheck.msg
   CameraDistance.msg
   CellIO.msg
   DoorCommand.msg

@@ -25,7 +25,7 @@ catkin_package(
 include_directories(include ${core_include_dirs} ${OpenCV_INCLUDE_DIRS})
 
 # ROS-free core
-add_library(depth_safety_core src/config.cpp src/depth_distance.cpp src/distance_fusion.cpp src/joint_history.cpp src/robot_depth_model.cpp
+add_library(depth_safety_core src/calibration_check.cpp src/config.cpp src/depth_distance.cpp src/distance_fusion.cpp src/joint_history.cpp src/robot_depth_model.cpp
   src/sensor_health.cpp)
 # OpenMP's simd pragmas only (no runtime): the inner distance loop is a min-reduction.
 target_compile_options(depth_safety_core PRIVATE -fopenmp-simd)
@@ -49,6 +49,9 @@ if(CATKIN_ENABLE_TESTING)
   target_compile_definitions(test_depth_safety_config PRIVATE CONFIG_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../../../config")
   catkin_add_gtest(test_robot_filter test/test_robot_filter.cpp)
   target_link_libraries(test_robot_filter depth_safety_core ${cell_sim_LIBRARIES} gtest_main)
+
+  catkin_add_gtest(test_calibration_check test/test_calibration_check.cpp)
+  target_link_libraries(test_calibration_check depth_safety_core ${cell_sim_LIBRARIES} gtest_main)
 
   catkin_add_gtest(test_depth_distance test/test_depth_distance.cpp)
   target_link_libraries(test_depth_distance depth_safety_core gtest_main)

@@ -25,6 +25,21 @@ min_rate_hz: 20.0             # F_th (section 6.3)
 max_invalid_fraction: 0.4     # n_th / pixels: an empty cell gives 28.6 %, the operator walking in 30.0 %, a 50 % blinding 64 % (README)
 max_age_s: 0.2                # no frame for this long (steady s) is a fault
 max_repeats: 2                # identical frames in a row before "frozen"
+calibration:                  # the live depth against the static cell rendered from the calibrated pose (README "Calibration check")
+  enabled: true
+  period_s: 0.5               # data seconds between two checks (RobotRender publishes the exact static cell for those frames)
+  pixel_step: 4               # every 4th pixel in u and v
+  max_range_m: 4.0            # static scene farther than this is left out
+  foreground_m: 0.15          # live this far in front of the static cell: a person or a part, left out
+  robot_margin_m: 0.05        # where the robot is within this behind the static cell (or in front): left out
+  association_m: 0.15         # ICP gate, first pass ...
+  final_association_m: 0.04   # ... to last pass
+  iterations: 10
+  min_points: 300             # fewer static points seen: undecided (no verdict either way)
+  max_translation_mm: 10.0    # a camera moved by more, or turned by more, is a camera fault
+  max_rotation_deg: 0.5
+  max_residual_mm: 12.0       # median residual at the calibrated pose
+  confirm_checks: 2           # failing checks in a row before the fault
 
 # Distance: eqs. 6-9.
 rho_m: 0.5                    # half side of the surveillance cube (eq. 8)

@@ -37,7 +37,7 @@ std::vector<std::string> depthSafetyKeys()
            "occlusion", "max_obstacle_depth_m", "min_neighbours", "neighbour_tolerance_m", "fill_invalid_px",
            "max_frame_age_s", "recompute_on_joint_states", "cameras", "require_all_cameras", "max_sample_age_s",
            "max_health_age_s", "min_rate_hz_fused", "marker_rate_hz", "max_stamp_step_back_s", "joint_max_hold_s/", "separation/",
-           "discontinuity/" };
+           "discontinuity/", "calibration/" };
 }
 
 DepthSafetyConfig readDepthSafetyConfig(ConfigReader& r)
@@ -79,6 +79,24 @@ DepthSafetyConfig readDepthSafetyConfig(ConfigReader& r)
   r.check(max_depth < far_m, "parameter ~max_depth_m (" + ConfigReader::str(max_depth) + ") must be below the renderer's far plane (" +
                                  ConfigReader::str(far_m) + " m)");
   validated(r, [&] { c.health.validate(); });
+  CalibrationConfig& k = c.calibration;
+  r.get("calibration/enabled", k.enabled);
+  r.get("calibration/period_s", k.period_s);
+  r.get("calibration/pixel_step", k.pixel_step);
+  r.get("calibration/max_range_m", k.max_range_m);
+  r.get("calibration/foreground_m", k.foreground_m);
+  r.get("calibration/robot_margin_m", k.robot_margin_m);
+  r.get("calibration/association_m", k.association_m);
+  r.get("calibration/final_association_m", k.final_association_m);
+  r.get("calibration/iterations", k.iterations);
+  int min_points = static_cast<int>(k.min_points);
+  r.get("calibration/min_points", min_points, Range::closed(10, 1000000));
+  k.min_points = static_cast<std::size_t>(min_points);
+  r.get("calibration/max_translation_mm", k.max_translation_mm);
+  r.get("calibration/max_rotation_deg", k.max_rotation_deg);
+  r.get("calibration/max_residual_mm", k.max_residual_mm);
+  r.get("calibration/confirm_checks", k.confirm_checks);
+  validated(r, [&] { k.validate(); });
 
   // Distance.
   std::string occlusion = toString(c.distance.occlusion);

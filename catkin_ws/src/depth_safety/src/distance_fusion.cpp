@@ -1,5 +1,7 @@
 #include "depth_safety/distance_fusion.h"
 
+#include "require_range.h"
+
 #include <algorithm>
 #include <cmath>
 #include <set>
@@ -9,13 +11,6 @@ namespace depth_safety
 {
 namespace
 {
-
-void requireRange(double value, double lo, double hi, const char* name)
-{
-  if (!(value >= lo && value <= hi))
-    throw std::invalid_argument(std::string(name) + " must be in [" + std::to_string(lo) + ", " + std::to_string(hi) +
-                                "], not " + std::to_string(value));
-}
 
 std::string fmt(double v)
 {

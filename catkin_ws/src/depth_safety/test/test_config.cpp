@@ -53,6 +53,8 @@ TEST(DepthSafetyConfig, TheShippedFileIsAcceptedWithItsValues)
   EXPECT_EQ(c.fusion.cameras, (std::vector<std::string>{ "kinect_inner_left", "kinect_inner_right" }));
   EXPECT_FLOAT_EQ(c.obstacles.max_depth_m, 4.49f);
   EXPECT_EQ(c.distance.occlusion, depth_safety::Occlusion::NearestOnRay);
+  EXPECT_DOUBLE_EQ(c.calibration.max_translation_mm, 10.0);
+  EXPECT_DOUBLE_EQ(c.calibration.period_s, 0.5);
 }
 
 TEST(DepthSafetyConfig, AMisspeltKeyAnywhereInTheFileRefusesToStartNamingIt)
@@ -71,6 +73,13 @@ TEST(DepthSafetyConfig, AMisspeltKeyAnywhereInTheFileRefusesToStartNamingIt)
   YAML::Node params = shipped();
   params["discontinuity"]["holds_s"] = 1.0;
   EXPECT_EQ(startError(params), "/nodelet: unknown parameter ~discontinuity/holds_s (did you mean ~discontinuity/hold_s?)");
+  params = shipped();
+  params["calibration"]["max_rotaton_deg"] = 0.5;
+  EXPECT_EQ(startError(params),
+            "/nodelet: unknown parameter ~calibration/max_rotaton_deg (did you mean ~calibration/max_rotation_deg?)");
+  params = shipped();
+  params["calibration"]["final_association_m"] = 0.3;  // beyond the first pass's gate
+  EXPECT_NE(startError(params).find("calibration/final_association_m"), std::string::npos) << startError(params);
   params = shipped();
   params["d_min_m"] = 0.05;
   EXPECT_EQ(startError(params), "/nodelet: unknown parameter ~d_min_m")

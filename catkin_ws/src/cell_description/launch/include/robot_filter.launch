@@ -3,7 +3,8 @@
        robot and background depth for each frame), RobotFilter (eq. 5 and the camera's health)
        and Distance (eqs. 6-9, per frame and per joint state). Parameters: config/depth_safety.yaml.
        Topics: <camera>/robot_depth/image, <camera>/robot_depth/labels,
-       <camera>/background_depth/image, <camera>/filtered_depth/image, <camera>/health,
+       <camera>/background_depth/image, <camera>/background_depth/exact (for the calibration
+       check's frames), <camera>/filtered_depth/image, <camera>/health, <camera>/calibration,
        <camera>/distance. -->
   <arg name="camera" default="kinect_inner_left" doc="camera name"/>
   <arg name="manager" default="cell_manager" doc="nodelet manager to load into"/>

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "cell_model/config_reader.h"
+#include "depth_safety/calibration_check.h"
 #include "depth_safety/depth_distance.h"
 #include "depth_safety/distance_fusion.h"
 #include "depth_safety/robot_depth_model.h"
@@ -43,6 +44,8 @@ struct DepthSafetyConfig
   RobotFilterConfig filter;
   HealthConfig health;
   double health_rate_hz = 10.0;
+  /// The calibration check (RobotRender publishes the exact static cell for it, the filter runs it).
+  CalibrationConfig calibration;
 
   // Distance.
   DistanceConfig distance;  ///< rho_m is also the fusion's

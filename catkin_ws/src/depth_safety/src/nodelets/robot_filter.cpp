@@ -4,11 +4,19 @@
 // Subscribes: <camera>/depth/image_raw (16UC1 or 32FC1), <camera>/robot_depth/nearest and
 //             <camera>/background_depth/image (32FC1, same stamp, from RobotRender, which has
 //             already taken the nearest surface within its ~lateral_margin_px in both),
-//             <camera>/depth/camera_info (checked only: a bad one makes the camera unhealthy).
+//             <camera>/depth/camera_info (checked, and the intrinsics of the calibration check:
+//             a bad one makes the camera unhealthy),
+//             <camera>/background_depth/exact (the static cell as rendered, for the frames due
+//             for the calibration check, from RobotRender).
 // Publishes:  <camera>/filtered_depth/image (the real image's encoding; the robot, the static cell
 //             and what is behind them at max_depth_m: what is left are obstacles),
 //             <camera>/health (cell_msgs/SensorHealth, with every frame and at health_rate_hz from
-//             a steady timer), /diagnostics.
+//             a steady timer), <camera>/calibration (cell_msgs/CalibrationCheck, after each check),
+//             /diagnostics.
+// The calibration check (calibration_check.h) runs on its own thread, off the frame's path, on
+// the frames RobotRender sent the exact static cell for: confirm_checks failing checks in a row
+// make the camera's health a fault naming the pose error ("calibration check: moved 50 mm ...")
+// until a check passes again.
 // The health is a fault while any check of SensorHealthMonitor fails, and also when no filtered
 // frame has come out for max_age_s (the render failed, or its input is missing), and while the
 // newest camera_info is unusable. Every input is checked first (input_checks.h: layout against
@@ -19,6 +27,7 @@
 #include <nodelet/nodelet.h>
 #include <pluginlib/class_list_macros.hpp>
 
+#include <cell_msgs/CalibrationCheck.h>
 #include <cell_msgs/SensorHealth.h>
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <message_filters/subscriber.h>
@@ -27,9 +36,12 @@
 #include <sensor_msgs/Image.h>
 
 #include <boost/bind/bind.hpp>
+#include <condition_variable>
 #include <memory>
 #include <mutex>
+#include <thread>
 
+#include "depth_safety/calibration_check.h"
 #include "depth_safety/input_checks.h"
 #include "depth_safety/robot_depth_model.h"
 #include "depth_safety/robot_filter.h"
@@ -67,6 +79,12 @@ std::size_t countInvalid(const sensor_msgs::Image& image)
 class RobotFilter : public nodelet::Nodelet
 {
 private:
+  struct CalibrationJob
+  {
+    sensor_msgs::ImageConstPtr real, robot, exact;
+    DepthIntrinsics intrinsics;
+  };
+
   void onInit() override
   {
     ros::NodeHandle& nh = getNodeHandle();
@@ -76,9 +94,11 @@ private:
     const double health_rate = config.health_rate_hz, max_future = config.max_future_stamp_s;
     config_ = config.filter;
     health_config_ = config.health;
+    calibration_config_ = config.calibration;
     try
     {
       health_ = std::make_unique<SensorHealthMonitor>(health_config_);
+      calibration_ = std::make_unique<CalibrationMonitor>(calibration_config_);
     }
     catch (const std::invalid_argument& e)
     {
@@ -87,10 +107,12 @@ private:
     // Stamps going back are the health monitor's to judge ("stamp went backwards").
     image_stamps_ = StampCheck(max_future);
     info_stamps_ = StampCheck(max_future);
-    faults_ = InputFaults({ kImage, kInfo, kRobot, kBackground });
+    faults_ = InputFaults({ kImage, kInfo, kRobot, kBackground, kExact });
 
     filtered_pub_ = nh.advertise<sensor_msgs::Image>(camera_ + "/filtered_depth/image", 5);
     health_pub_ = nh.advertise<cell_msgs::SensorHealth>(camera_ + "/health", 10);
+    calibration_pub_ = nh.advertise<cell_msgs::CalibrationCheck>(camera_ + "/calibration", 10);
+    worker_ = std::thread([this] { calibrationLoop(); });
     updater_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());  // before the subscriptions: the callbacks tick output_diag_; statuses under this nodelet's name, not the manager's
     output_diag_ = std::make_unique<safety_channel::OutputDiagnostic>(*updater_, camera_ + "/filtered_depth/image", health_config_.min_rate_hz, 100.0, 0.5);
     real_sub_.subscribe(nh, camera_ + "/depth/image_raw", 5);
@@ -100,6 +122,10 @@ private:
     sync_ = std::make_unique<Sync>(real_sub_, virtual_sub_, background_sub_, 10);
     sync_->registerCallback(boost::bind(&RobotFilter::onPair, this, boost::placeholders::_1, boost::placeholders::_2,
                                         boost::placeholders::_3));
+    exact_sub_.subscribe(nh, camera_ + "/background_depth/exact", 5);
+    calibration_sync_ = std::make_unique<Sync>(real_sub_, virtual_sub_, exact_sub_, 10);
+    calibration_sync_->registerCallback(boost::bind(&RobotFilter::onCalibrationFrame, this, boost::placeholders::_1,
+                                                    boost::placeholders::_2, boost::placeholders::_3));
     info_sub_ = nh.subscribe(camera_ + "/depth/camera_info", 5, &RobotFilter::onInfo, this);
     updater_->setHardwareID(camera_);
     updater_->add(camera_ + " depth health", this, &RobotFilter::diagnose);
@@ -121,6 +147,145 @@ private:
   }
 
   [[noreturn]] void fail(const std::string& why) { failStartup(getName(), why); }
+
+public:
+  ~RobotFilter() override
+  {
+    {
+      std::lock_guard<std::mutex> lock(job_mutex_);
+      stop_ = true;
+    }
+    job_cv_.notify_all();
+    if (worker_.joinable())
+      worker_.join();
+  }
+
+private:
+  // A frame due for the calibration check: handed to the worker (the images are shared and never
+  // written, so no copy); a newer one replaces one still waiting.
+  void onCalibrationFrame(const sensor_msgs::ImageConstPtr& real, const sensor_msgs::ImageConstPtr& robot,
+                          const sensor_msgs::ImageConstPtr& exact)
+  {
+    try
+    {
+      if (!check(*real).empty())
+        return;  // onReal has rejected it
+      std::string problem = matches(*robot, *real);
+      if (problem.empty())
+        problem = matches(*exact, *real);
+      if (problem.empty() && (robot->step != robot->width * sizeof(float) || exact->step != exact->width * sizeof(float)))
+        problem = "rows are padded (step != width * 4)";
+      CalibrationJob job{ real, robot, exact, DepthIntrinsics() };
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (!problem.empty())
+        {
+          reject(kExact, "the exact static cell: " + problem, false);
+          return;
+        }
+        faults_.accept(kExact);
+        if (intrinsics_.width != static_cast<int>(real->width) || intrinsics_.height != static_cast<int>(real->height))
+          return;  // no usable camera_info for this size yet: its own fault says so
+        job.intrinsics = intrinsics_;
+      }
+      {
+        std::lock_guard<std::mutex> lock(job_mutex_);
+        pending_ = std::move(job);
+        job_pending_ = true;
+      }
+      job_cv_.notify_one();
+    }
+    catch (const std::exception& e)
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      reject(kExact, std::string("calibration frame not taken: ") + e.what(), false);
+    }
+    catch (...)
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      reject(kExact, "calibration frame not taken: unknown exception", false);
+    }
+  }
+
+  void calibrationLoop()
+  {
+    for (;;)
+    {
+      CalibrationJob job;
+      {
+        std::unique_lock<std::mutex> lock(job_mutex_);
+        job_cv_.wait(lock, [this] { return stop_ || job_pending_; });
+        if (stop_)
+          return;
+        job = std::move(pending_);
+        job_pending_ = false;
+      }
+      try
+      {
+        runCalibrationCheck(job);
+      }
+      catch (const std::exception& e)
+      {
+        NODELET_ERROR_THROTTLE(1.0, "robot filter for %s: calibration check: %s", camera_.c_str(), e.what());
+      }
+      catch (...)
+      {
+        NODELET_ERROR_THROTTLE(1.0, "robot filter for %s: calibration check: unknown exception", camera_.c_str());
+      }
+    }
+  }
+
+  void runCalibrationCheck(const CalibrationJob& job)
+  {
+    const double start = steadyNow();
+    const auto* exact = reinterpret_cast<const float*>(job.exact->data.data());
+    const auto* robot = reinterpret_cast<const float*>(job.robot->data.data());
+    const CalibrationResult r =
+        job.real->encoding == "16UC1"
+            ? checkCalibration(reinterpret_cast<const std::uint16_t*>(job.real->data.data()), job.real->step, exact, robot,
+                               job.intrinsics, calibration_config_)
+            : checkCalibration(reinterpret_cast<const float*>(job.real->data.data()), job.real->step, exact, robot,
+                               job.intrinsics, calibration_config_);
+    const double duration_ms = 1000.0 * (steadyNow() - start);
+    cell_msgs::CalibrationCheckPtr msg(new cell_msgs::CalibrationCheck);
+    bool faulted = false, was_faulted = false;
+    std::string reason;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      was_faulted = calibration_->faulted();
+      calibration_->onResult(job.real->header.stamp.toSec(), r);
+      faulted = calibration_->faulted();
+      reason = calibration_->reason();
+      last_calibration_ms_ = duration_ms;
+    }
+    if (faulted && !was_faulted)
+      NODELET_ERROR("robot filter for %s: %s", camera_.c_str(), reason.c_str());
+    else if (!faulted && was_faulted)
+      NODELET_WARN("robot filter for %s: calibration check passes again: %s", camera_.c_str(), describe(r).c_str());
+    msg->header = job.real->header;
+    msg->camera = camera_;
+    msg->decided = r.decided;
+    msg->ok = r.ok;
+    msg->faulted = faulted;
+    msg->points = static_cast<std::uint32_t>(r.points);
+    msg->residual_mm = r.residual_mm;
+    msg->aligned_residual_mm = r.aligned_residual_mm;
+    msg->translation_mm = r.translation_mm;
+    msg->rotation_deg = r.rotation_deg;
+    const Eigen::Quaterniond rotation(r.correction.linear());
+    msg->correction.translation.x = r.correction.translation().x();
+    msg->correction.translation.y = r.correction.translation().y();
+    msg->correction.translation.z = r.correction.translation().z();
+    msg->correction.rotation.x = rotation.x();
+    msg->correction.rotation.y = rotation.y();
+    msg->correction.rotation.z = rotation.z();
+    msg->correction.rotation.w = rotation.w();
+    msg->duration_ms = duration_ms;
+    msg->reason = r.reason;
+    calibration_pub_.publish(msg);  // last touch
+    if (faulted != was_faulted)
+      publishHealth();
+  }
 
   // A rejected input: counted, logged (throttled), and, when it is the camera's own frame, a
   // malformed frame of the camera's health. Caller holds mutex_.
@@ -184,6 +349,15 @@ private:
       if (problem.empty())
         problem = info_stamps_.check(info->header.stamp.toSec(), ros::Time::now().toSec());
       info_problem_ = problem;
+      if (problem.empty())
+      {
+        intrinsics_.width = static_cast<int>(info->width);
+        intrinsics_.height = static_cast<int>(info->height);
+        intrinsics_.fx = info->K[0];  // as RobotRender renders with
+        intrinsics_.fy = info->K[4];
+        intrinsics_.cx = info->K[2];
+        intrinsics_.cy = info->K[5];
+      }
       if (!problem.empty())
         reject(kInfo, problem, false);
       else
@@ -296,6 +470,12 @@ private:
                                                       : "no filtered frame for " + std::to_string(now - last_filtered_steady_) + " s");
       r.ok = false;
     }
+    // A camera knocked off its calibration: the static scene does not line up with its rendering.
+    if (calibration_->faulted())
+    {
+      r.reasons.push_back(calibration_->reason());
+      r.ok = false;
+    }
     // A bad camera_info stands until a good one comes: the frames are projected with it.
     if (!info_problem_.empty())
     {
@@ -338,6 +518,12 @@ private:
     status.add("age (s)", r.age_s);
     status.add("repeats", r.repeats);
     std::lock_guard<std::mutex> lock(mutex_);
+    status.add("calibration checks", calibration_->checks());
+    if (calibration_->hasResult())
+    {
+      status.add("calibration", describe(calibration_->last()));
+      status.add("calibration check time (ms)", last_calibration_ms_);
+    }
     addInputFaults(status, faults_);
   }
 
@@ -346,6 +532,8 @@ private:
   static constexpr const char* kInfo = "depth/camera_info";
   static constexpr const char* kRobot = "robot_depth/nearest";
   static constexpr const char* kBackground = "background_depth/image";
+  static constexpr const char* kExact = "background_depth/exact";
+
 
   std::string camera_, optical_frame_;
   RobotFilterConfig config_;
@@ -353,9 +541,19 @@ private:
   std::string config_hash_;  // of config/depth_safety.yaml as in force (the same in every nodelet of the pipeline)
   std::unique_ptr<SensorHealthMonitor> health_;
   ros::Publisher filtered_pub_, health_pub_;
-  message_filters::Subscriber<sensor_msgs::Image> real_sub_, virtual_sub_, background_sub_;
+  message_filters::Subscriber<sensor_msgs::Image> real_sub_, virtual_sub_, background_sub_, exact_sub_;
   using Sync = message_filters::TimeSynchronizer<sensor_msgs::Image, sensor_msgs::Image, sensor_msgs::Image>;
-  std::unique_ptr<Sync> sync_;
+  std::unique_ptr<Sync> sync_, calibration_sync_;
+  ros::Publisher calibration_pub_;
+  CalibrationConfig calibration_config_;
+  std::unique_ptr<CalibrationMonitor> calibration_;  // guarded by mutex_
+  double last_calibration_ms_ = 0.0;                 // guarded by mutex_
+  DepthIntrinsics intrinsics_;                       // guarded by mutex_: the newest good camera_info's
+  std::mutex job_mutex_;                             // guards the three below
+  std::condition_variable job_cv_;
+  CalibrationJob pending_;
+  bool job_pending_ = false, stop_ = false;
+  std::thread worker_;
   ros::Subscriber info_sub_;
   std::unique_ptr<diagnostic_updater::Updater> updater_;
   std::unique_ptr<safety_channel::OutputDiagnostic> output_diag_;

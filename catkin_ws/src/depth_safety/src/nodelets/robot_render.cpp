@@ -13,6 +13,10 @@
 //             <camera>/background_depth/image (32FC1 metres, NaN where nothing: the nearest static
 //             surface within ~lateral_margin_px of each pixel, see nearestWithin; rendered again
 //             only when the doors, the mounted tool or the camera pose change),
+//             <camera>/background_depth/exact (32FC1 metres, NaN where nothing: the static cell as
+//             rendered, without the lateral spreading; only for the frames due for the calibration
+//             check, every calibration/period_s of data time: the filter compares it with the
+//             live frame, see calibration_check.h),
 //             /diagnostics (how many frames were rendered ahead and on arrival).
 // The joint positions of a frame are those of the newest joint state at or before its stamp (held,
 // at most ~max_joint_extrapolation_s old).
@@ -51,10 +55,12 @@
 
 #include <boost/bind/bind.hpp>
 #include <cstring>
+#include <limits>
 #include <memory>
 #include <mutex>
 #include <optional>
 
+#include "depth_safety/calibration_check.h"
 #include "depth_safety/input_checks.h"
 #include "depth_safety/joint_history.h"
 #include "depth_safety/robot_depth_model.h"
@@ -96,6 +102,7 @@ private:
     max_extrapolation_s_ = config.max_joint_extrapolation_s;
     lateral_margin_px_ = config.filter.lateral_margin_px;
     render_ahead_ = config.render_ahead;
+    calibration_ = config.calibration;
     const double max_future = config.max_future_stamp_s;
     frame_stamps_ = StampCheck(max_future);
     // Joint states come from several publishers (robot driver, door PLC), each with its own
@@ -127,6 +134,7 @@ private:
     labels_pub_ = nh.advertise<sensor_msgs::Image>(camera_ + "/robot_depth/labels", 5);
     nearest_pub_ = nh.advertise<sensor_msgs::Image>(camera_ + "/robot_depth/nearest", 5);
     background_pub_ = nh.advertise<sensor_msgs::Image>(camera_ + "/background_depth/image", 5);
+    exact_pub_ = nh.advertise<sensor_msgs::Image>(camera_ + "/background_depth/exact", 5);
     updater_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());  // before the subscriptions: the callbacks tick output_diag_; statuses under this nodelet's name, not the manager's
     output_diag_ = std::make_unique<safety_channel::OutputDiagnostic>(*updater_, camera_ + "/robot_depth/image", 20.0, 100.0, 0.5);
     joint_sub_ = nh.subscribe("joint_states", 400, &RobotRender::onJointState, this);
@@ -238,6 +246,7 @@ private:
   {
     RenderInputs inputs;
     sensor_msgs::ImagePtr robot, nearest, labels, background;  // not published yet: still ours
+    cv::Mat exact_background;  // the static cell as rendered (shared with the cache, never written)
   };
 
   // Renders ahead for the next frame's expected stamp, once the joint state that fixes the joint
@@ -295,14 +304,15 @@ private:
     const std::string key = backgroundKey(inputs.q, inputs.tool, inputs.pose, inputs.camera);
     if (key != background_key_)
     {
-      cv::Mat exact;
+      cv::Mat exact;  // a new matrix: the one cached before may still be held by a RenderedImages
       model_->renderBackground(inputs.camera, inputs.pose, inputs.q, inputs.tool, exact);
       nearestWithin(exact, lateral_margin_px_, background_);
+      background_exact_ = exact;
       background_key_ = key;
     }
     // New messages per output: they belong to the subscribers once published.
-    return RenderedImages{ inputs, toImage(header, depth), toImage(header, nearest), toImage(header, labels),
-                           toImage(header, background_) };
+    return RenderedImages{ inputs,          toImage(header, depth), toImage(header, nearest), toImage(header, labels),
+                           toImage(header, background_), background_exact_ };
   }
 
   void onCellIO(const cell_msgs::CellIOConstPtr& msg)
@@ -449,8 +459,17 @@ private:
       RenderedImages images = use_ahead ? std::move(*ahead) : renderImages(inputs, image->header);
       for (const sensor_msgs::ImagePtr& m : { images.robot, images.nearest, images.labels, images.background })
         m->header = image->header;
+      // The exact static cell for the calibration check, for the frames due for one.
+      sensor_msgs::ImagePtr exact;
+      if (calibrationDue(calibration_, last_exact_s_, image->header.stamp.toSec()) && !images.exact_background.empty())
+      {
+        exact = toImage(image->header, images.exact_background);
+        last_exact_s_ = image->header.stamp.toSec();
+      }
       // Published as the last step.
       output_diag_->tick(image->header.stamp);
+      if (exact)
+        exact_pub_.publish(exact);
       background_pub_.publish(images.background);
       nearest_pub_.publish(images.nearest);
       labels_pub_.publish(images.labels);
@@ -502,12 +521,14 @@ private:
   std::unique_ptr<RobotDepthModel> model_;
   std::unique_ptr<tf2_ros::Buffer> tf_;
   std::unique_ptr<safety_channel::CheckedTransformListener> tf_listener_;  // no /tf message can crash the manager
-  ros::Publisher pub_, nearest_pub_, labels_pub_, background_pub_;
+  ros::Publisher pub_, nearest_pub_, labels_pub_, background_pub_, exact_pub_;
+  CalibrationConfig calibration_;
+  double last_exact_s_ = -std::numeric_limits<double>::infinity();  // guarded by render_mutex_
   std::unique_ptr<diagnostic_updater::Updater> updater_;
   std::unique_ptr<safety_channel::OutputDiagnostic> output_diag_;
   std::string config_hash_;  // of config/depth_safety.yaml as in force (the same in every nodelet of the pipeline)
   ros::SteadyTimer diagnostics_timer_;
-  cv::Mat background_;  // guarded by render_mutex_
+  cv::Mat background_, background_exact_;  // guarded by render_mutex_
   std::string background_key_;
   ros::Subscriber joint_sub_, io_sub_;
   message_filters::Subscriber<sensor_msgs::Image> image_sub_;
