@@ -40,6 +40,8 @@ PACKAGES=(
   # the polishing process: its database (SOCI over SQLite and PostgreSQL; a PostgreSQL server for
   # the tests, started in a temporary folder) and the X3P files (zip)
   libsoci-dev libpq-dev libssl-dev libsqlite3-dev sqlite3 postgresql libzip-dev
+  # the robot interface: Robot Web Services over HTTP with Digest authentication
+  libcpp-httplib-dev
   # review: rviz headless, screenshots, plots
   rviz xvfb x11-utils libgl1-mesa-dri imagemagick python3-matplotlib python3-numpy python3-yaml
 )

@@ -6,7 +6,7 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 
 find_package(catkin REQUIRED)
 if(CATKIN_ENABLE_TESTING)
-  find_package(catkin REQUIRED COMPONENTS cell_model cell_msgs cell_sim diagnostic_msgs geometry_msgs message_filters nodelet roscpp rosgraph_msgs roslaunch rostest safety_channel sensor_msgs std_srvs tf2_ros visualization_msgs)
+  find_package(catkin REQUIRED COMPONENTS cell_model cell_msgs cell_sim diagnostic_msgs geometry_msgs message_filters nodelet robot_interface roscpp rosgraph_msgs roslaunch rostest safety_channel sensor_msgs std_srvs tf2_msgs tf2_ros visualization_msgs)
   find_package(yaml-cpp REQUIRED)
 endif()
 
@@ -57,6 +57,13 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_distance_in_the_graph ${catkin_LIBRARIES})
   add_rostest_gtest(test_distance_discontinuity test/distance_discontinuity.test test/nodes/distance_discontinuity.cpp)
   target_link_libraries(test_distance_discontinuity ${catkin_LIBRARIES})
+  add_rostest_gtest(test_robot_interface_in_the_graph test/robot_interface.test test/nodes/robot_interface_in_the_graph.cpp)
+  target_link_libraries(test_robot_interface_in_the_graph ${catkin_LIBRARIES})
+  # A second host (127.0.0.2) with the left inner camera's pipeline: fig. 18 decided as in one
+  # process (the fig. 18 test node), and the link cut and restored.
+  add_rostest(test/two_hosts.test DEPENDENCIES test_safety_fig18)
+  add_rostest_gtest(test_two_hosts_link_loss test/two_hosts_link_loss.test test/nodes/two_hosts_link_loss.cpp)
+  target_link_libraries(test_two_hosts_link_loss ${catkin_LIBRARIES})
   add_rostest_gtest(test_walkers_no_camera_fault test/walkers_no_camera_fault.test test/nodes/walkers_no_camera_fault.cpp)
   target_link_libraries(test_walkers_no_camera_fault ${catkin_LIBRARIES})
   add_rostest_gtest(test_render_ahead_matches test/render_ahead.test test/nodes/render_ahead_matches.cpp)

@@ -22,6 +22,7 @@
   <exec_depend>safety_manager</exec_depend>
   <exec_depend>gesture_tracking</exec_depend>
   <exec_depend>cell_process</exec_depend>
+  <exec_depend>robot_interface</exec_depend>
   <exec_depend>rosbag</exec_depend>
   <exec_depend>rospy</exec_depend>
   <test_depend>cell_model</test_depend>
@@ -29,10 +30,12 @@
   <test_depend>roslaunch</test_depend>
   <test_depend>roscpp</test_depend>
   <test_depend>tf2_ros</test_depend>
+  <test_depend>tf2_msgs</test_depend>
   <test_depend>sensor_msgs</test_depend>
   <test_depend>message_filters</test_depend>
   <test_depend>cell_msgs</test_depend>
   <test_depend>safety_channel</test_depend>
+  <test_depend>robot_interface</test_depend>
   <test_depend>diagnostic_msgs</test_depend>
   <test_depend>geometry_msgs</test_depend>
   <test_depend>visualization_msgs</test_depend>

@@ -20,6 +20,7 @@ add_message_files(FILES
   RobotProgramCommand.msg
   RobotProgramStatus.msg
   RobotStatus.msg
+  SafeIO.msg
   SafetyChallenge.msg
   SafetyCommand.msg
   SafetyEvent.msg

@@ -12,6 +12,7 @@
   <arg name="exit_at_end" default="true" doc="shut the manager down when the scenario ends"/>
   <arg name="clouds" default="$(arg rviz)" doc="depth_image_proc point clouds of the inner cameras"/>
   <arg name="filtering" default="true" doc="robot render + filter + health for both inner cameras"/>
+  <arg name="remote_camera" default="" doc="an inner camera whose pipeline runs on a second host (launch/camera_host.launch), not in this manager: kinect_inner_left or kinect_inner_right"/>
   <arg name="distance" default="$(arg filtering)" doc="distance per inner camera (eqs. 6-9) and their fusion (eq. 10); needs filtering"/>
   <arg name="depth_config" default="$(find cell_description)/config/depth_safety.yaml" doc="parameters of the depth pipeline"/>
   <arg name="scanners" default="true" doc="the laser scanners' zones, persons and health (launch/include/scanner_zones.launch)"/>
@@ -76,6 +77,7 @@
 
   <include if="$(arg filtering)" file="$(find cell_description)/launch/include/depth_pipeline.launch">
     <arg name="manager" value="$(arg manager)"/>
+    <arg name="remote_camera" value="$(arg remote_camera)"/>
     <arg name="config" value="$(arg depth_config)"/>
     <arg name="distance" value="$(arg distance)"/>
     <arg name="key_file" value="$(arg key_file)"/>

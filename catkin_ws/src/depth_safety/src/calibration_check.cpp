@@ -1,6 +1,6 @@
 #include "depth_safety/calibration_check.h"
 
-#include "require_range.h"
+#include "cell_model/require_range.h"
 
 #include <Eigen/Cholesky>
 #include <algorithm>
@@ -13,6 +13,8 @@ namespace depth_safety
 {
 namespace
 {
+
+using cell_model::requireRange;
 
 constexpr double kPi = 3.14159265358979323846;
 

@@ -1,6 +1,6 @@
 #include "depth_safety/distance_fusion.h"
 
-#include "require_range.h"
+#include "cell_model/require_range.h"
 
 #include <algorithm>
 #include <cmath>
@@ -11,6 +11,8 @@ namespace depth_safety
 {
 namespace
 {
+
+using cell_model::requireRange;
 
 std::string fmt(double v)
 {

@@ -5,13 +5,14 @@
   <arg name="config" default="$(find cell_description)/config/depth_safety.yaml" doc="pipeline parameters"/>
   <arg name="distance" default="true" doc="distance per camera and the fusion too"/>
   <arg name="key_file" default="$(optenv CELL_KEY_FILE)" doc="the cell's safety key (a file only the cell's user can read)"/>
-  <include file="$(find cell_description)/launch/include/robot_filter.launch">
+  <arg name="remote_camera" default="" doc="an inner camera whose pipeline runs on another host (launch/camera_host.launch): not started here; the fusion still watches it"/>
+  <include unless="$(eval remote_camera == 'kinect_inner_left')" file="$(find cell_description)/launch/include/robot_filter.launch">
     <arg name="camera" value="kinect_inner_left"/>
     <arg name="manager" value="$(arg manager)"/>
     <arg name="config" value="$(arg config)"/>
     <arg name="distance" value="$(arg distance)"/>
   </include>
-  <include file="$(find cell_description)/launch/include/robot_filter.launch">
+  <include unless="$(eval remote_camera == 'kinect_inner_right')" file="$(find cell_description)/launch/include/robot_filter.launch">
     <arg name="camera" value="kinect_inner_right"/>
     <arg name="manager" value="$(arg manager)"/>
     <arg name="config" value="$(arg config)"/>

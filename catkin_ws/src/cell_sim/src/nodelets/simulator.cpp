@@ -16,6 +16,7 @@
 #include <cell_msgs/RobotProgramCommand.h>
 #include <cell_msgs/RobotProgramStatus.h>
 #include <cell_msgs/RobotStatus.h>
+#include <cell_msgs/SafeIO.h>
 #include <cell_msgs/SafetyRequest.h>
 #include <cell_msgs/SimStatus.h>
 #include <cell_msgs/SpeedCommand.h>
@@ -285,6 +286,7 @@ private:
     clock_pub_ = nh.advertise<rosgraph_msgs::Clock>("/clock", 10);
     joint_pub_ = nh.advertise<sensor_msgs::JointState>("joint_states", 50);
     status_pub_ = nh.advertise<cell_msgs::RobotStatus>("robot/status", 50);
+    safe_io_pub_ = nh.advertise<cell_msgs::SafeIO>("cell/safe_io", 50);
     program_status_pub_ = nh.advertise<cell_msgs::RobotProgramStatus>("robot/program_status", 20, true);
     io_pub_ = nh.advertise<cell_msgs::CellIO>("cell/io", 10);
     distance_truth_pub_ = nh.advertise<cell_msgs::HumanRobotDistance>("ground_truth/distance", 50);
@@ -1180,7 +1182,17 @@ private:
         status->safety_link_ok = sim_->safetyLinkOk();
         status->acknowledgement_needed = sim_->acknowledgementNeeded();
       }
+      // The safety PLC's safe I/O image: what SafeMove is doing (the controller's mode is the
+      // emulation's SafeMove state, the effective request its safe speed limit).
+      cell_msgs::SafeIOPtr safe_io(new cell_msgs::SafeIO);
+      safe_io->header.stamp = status->header.stamp;
+      safe_io->protective_stop = status->state == cell_msgs::RobotStatus::STATE_PROTECTIVE_STOP;
+      safe_io->emergency_stop = status->state == cell_msgs::RobotStatus::STATE_EMERGENCY_STOP;
+      safe_io->speed_limit_active = status->speed_limit_mm_s > 0.0;
+      safe_io->speed_limit_mm_s = status->speed_limit_mm_s;
+      safe_io->reset_needed = safe_io->emergency_stop || status->acknowledgement_needed;
       status_pub_.publish(status);
+      safe_io_pub_.publish(safe_io);
       last_robot_ = c;
     }
     for (const auto& frame : out.depth_frames)
@@ -1448,7 +1460,7 @@ private:
   double lockstep_timeout_s_ = 10.0, clock_start_s_ = 1000.0, status_period_s_ = 1.0;
 
   ros::Publisher clock_pub_, joint_pub_, status_pub_, io_pub_, distance_truth_pub_, people_truth_pub_, people_markers_pub_,
-      sim_status_pub_, finished_pub_;
+      sim_status_pub_, finished_pub_, safe_io_pub_;
   std::map<std::string, CameraPubs> camera_pubs_;
   std::map<std::string, CameraConfig> camera_configs_;
   std::map<std::string, ros::Publisher> scan_pubs_;

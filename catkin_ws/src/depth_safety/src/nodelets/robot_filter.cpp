@@ -36,11 +36,10 @@
 #include <sensor_msgs/Image.h>
 
 #include <boost/bind/bind.hpp>
-#include <condition_variable>
 #include <memory>
 #include <mutex>
-#include <thread>
 
+#include "cell_model/latest_job_worker.h"
 #include "depth_safety/calibration_check.h"
 #include "depth_safety/input_checks.h"
 #include "depth_safety/robot_depth_model.h"
@@ -112,7 +111,11 @@ private:
     filtered_pub_ = nh.advertise<sensor_msgs::Image>(camera_ + "/filtered_depth/image", 5);
     health_pub_ = nh.advertise<cell_msgs::SensorHealth>(camera_ + "/health", 10);
     calibration_pub_ = nh.advertise<cell_msgs::CalibrationCheck>(camera_ + "/calibration", 10);
-    worker_ = std::thread([this] { calibrationLoop(); });
+    calibration_worker_ = std::make_unique<cell_model::LatestJobWorker<CalibrationJob>>(
+        [this](CalibrationJob& job) { runCalibrationCheck(job); },
+        [this](const std::string& what) {
+          NODELET_ERROR_THROTTLE(1.0, "robot filter for %s: calibration check: %s", camera_.c_str(), what.c_str());
+        });
     updater_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());  // before the subscriptions: the callbacks tick output_diag_; statuses under this nodelet's name, not the manager's
     output_diag_ = std::make_unique<safety_channel::OutputDiagnostic>(*updater_, camera_ + "/filtered_depth/image", health_config_.min_rate_hz, 100.0, 0.5);
     real_sub_.subscribe(nh, camera_ + "/depth/image_raw", 5);
@@ -149,16 +152,7 @@ private:
   [[noreturn]] void fail(const std::string& why) { failStartup(getName(), why); }
 
 public:
-  ~RobotFilter() override
-  {
-    {
-      std::lock_guard<std::mutex> lock(job_mutex_);
-      stop_ = true;
-    }
-    job_cv_.notify_all();
-    if (worker_.joinable())
-      worker_.join();
-  }
+  ~RobotFilter() override { calibration_worker_.reset(); }  // its thread uses the members below
 
 private:
   // A frame due for the calibration check: handed to the worker (the images are shared and never
@@ -188,12 +182,7 @@ private:
           return;  // no usable camera_info for this size yet: its own fault says so
         job.intrinsics = intrinsics_;
       }
-      {
-        std::lock_guard<std::mutex> lock(job_mutex_);
-        pending_ = std::move(job);
-        job_pending_ = true;
-      }
-      job_cv_.notify_one();
+      calibration_worker_->post(std::move(job));
     }
     catch (const std::exception& e)
     {
@@ -207,35 +196,7 @@ private:
     }
   }
 
-  void calibrationLoop()
-  {
-    for (;;)
-    {
-      CalibrationJob job;
-      {
-        std::unique_lock<std::mutex> lock(job_mutex_);
-        job_cv_.wait(lock, [this] { return stop_ || job_pending_; });
-        if (stop_)
-          return;
-        job = std::move(pending_);
-        job_pending_ = false;
-      }
-      try
-      {
-        runCalibrationCheck(job);
-      }
-      catch (const std::exception& e)
-      {
-        NODELET_ERROR_THROTTLE(1.0, "robot filter for %s: calibration check: %s", camera_.c_str(), e.what());
-      }
-      catch (...)
-      {
-        NODELET_ERROR_THROTTLE(1.0, "robot filter for %s: calibration check: unknown exception", camera_.c_str());
-      }
-    }
-  }
-
-  void runCalibrationCheck(const CalibrationJob& job)
+  void runCalibrationCheck(CalibrationJob& job)
   {
     const double start = steadyNow();
     const auto* exact = reinterpret_cast<const float*>(job.exact->data.data());
@@ -549,11 +510,6 @@ private:
   std::unique_ptr<CalibrationMonitor> calibration_;  // guarded by mutex_
   double last_calibration_ms_ = 0.0;                 // guarded by mutex_
   DepthIntrinsics intrinsics_;                       // guarded by mutex_: the newest good camera_info's
-  std::mutex job_mutex_;                             // guards the three below
-  std::condition_variable job_cv_;
-  CalibrationJob pending_;
-  bool job_pending_ = false, stop_ = false;
-  std::thread worker_;
   ros::Subscriber info_sub_;
   std::unique_ptr<diagnostic_updater::Updater> updater_;
   std::unique_ptr<safety_channel::OutputDiagnostic> output_diag_;
@@ -566,6 +522,8 @@ private:
   StampCheck image_stamps_, info_stamps_;
   std::string info_problem_;
   InputFaults faults_;
+  // Last: destroyed first, its thread gone before anything it uses.
+  std::unique_ptr<cell_model::LatestJobWorker<CalibrationJob>> calibration_worker_;
 };
 
 }  // namespace depth_safety

@@ -1,11 +1,11 @@
-// The core's parameter range check (internal): throws std::invalid_argument naming the field, which
+// A field range check for the cores' validate() functions: throws std::invalid_argument naming the field, which
 // the configuration reader reports as "parameter ~<name> ...".
 #pragma once
 
 #include <stdexcept>
 #include <string>
 
-namespace depth_safety
+namespace cell_model
 {
 
 inline void requireRange(double value, double lo, double hi, const std::string& name)
@@ -15,4 +15,4 @@ inline void requireRange(double value, double lo, double hi, const std::string& 
                                 std::to_string(value));
 }
 
-}  // namespace depth_safety
+}  // namespace cell_model
