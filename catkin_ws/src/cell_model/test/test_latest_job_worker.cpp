@@ -59,6 +59,16 @@ TEST(LatestJobWorker, ANewerJobReplacesOneStillWaiting)
   EXPECT_NE(worker_thread, std::this_thread::get_id());
 }
 
+TEST(LatestJobWorker, RunsAtTheNicenessGiven)
+{
+  std::atomic<int> seen{ -100 };
+  LatestJobWorker<int> w([&](int&) { seen = getpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid))); },
+                         [](const std::string&) {}, 10);
+  w.post(1);
+  ASSERT_TRUE(eventually([&] { return seen != -100; }));
+  EXPECT_EQ(seen, 10) << "the niceness is the thread's own, absolute";
+}
+
 TEST(LatestJobWorker, AnExceptionReachesTheErrorHandlerAndTheWorkerGoesOn)
 {
   std::mutex m;

@@ -2,8 +2,14 @@
 // replaces it (only the latest matters: a calibration check of the newest frame, the override the
 // controller should have now). The work never runs on the poster's thread, so a slow job (a
 // check, a network call) never holds up a callback. An exception from the work goes to the
-// error handler, never out of the thread. ROS-free, header-only.
+// error handler, never out of the thread. With a niceness > 0 the thread yields to the rest of the
+// process (a calibration check must never hold up the safety path's watchdogs on a loaded
+// machine). ROS-free, header-only (Linux: setpriority on the thread).
 #pragma once
+
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
 
 #include <condition_variable>
 #include <exception>
@@ -23,7 +29,11 @@ public:
   using Work = std::function<void(Job&)>;
   using Error = std::function<void(const std::string& what)>;
 
-  LatestJobWorker(Work work, Error error) : work_(std::move(work)), error_(std::move(error)), thread_([this] { loop(); }) {}
+  /// nice: the thread's niceness (0: the process's; 1..19: yields to the others).
+  LatestJobWorker(Work work, Error error, int nice = 0)
+    : work_(std::move(work)), error_(std::move(error)), nice_(nice), thread_([this] { loop(); })
+  {
+  }
   ~LatestJobWorker()
   {
     {
@@ -55,6 +65,8 @@ public:
 private:
   void loop()
   {
+    if (nice_ != 0 && setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), nice_) != 0)
+      error_("cannot set the worker thread's niceness to " + std::to_string(nice_));
     for (;;)
     {
       Job job;
@@ -86,6 +98,7 @@ private:
 
   Work work_;
   Error error_;
+  int nice_ = 0;
   mutable std::mutex mutex_;
   std::condition_variable cv_;
   std::optional<Job> pending_;

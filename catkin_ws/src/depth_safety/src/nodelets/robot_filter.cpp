@@ -57,6 +57,11 @@ namespace
 // Ages and watchdogs in steady time: the wall clock can step back and make stale data look fresh.
 double steadyNow() { return ros::SteadyTime::now().toSec(); }
 
+// The calibration check's thread yields to the manager's workers: its answer may come late, the
+// frames, distances and watchdogs must not (a full fresh-clone run once saw the manager stall
+// 0.15 s on a loaded machine, long enough for the watchdogs to stop the cell).
+constexpr int kCalibrationNice = 10;
+
 // Rejected inputs stay in the diagnostics' summary this long.
 constexpr double kRecentFaultS = 1.0;
 
@@ -115,7 +120,8 @@ private:
         [this](CalibrationJob& job) { runCalibrationCheck(job); },
         [this](const std::string& what) {
           NODELET_ERROR_THROTTLE(1.0, "robot filter for %s: calibration check: %s", camera_.c_str(), what.c_str());
-        });
+        },
+        kCalibrationNice);
     updater_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());  // before the subscriptions: the callbacks tick output_diag_; statuses under this nodelet's name, not the manager's
     output_diag_ = std::make_unique<safety_channel::OutputDiagnostic>(*updater_, camera_ + "/filtered_depth/image", health_config_.min_rate_hz, 100.0, 0.5);
     real_sub_.subscribe(nh, camera_ + "/depth/image_raw", 5);
