@@ -41,10 +41,14 @@ TEST(Walkers, FastWalkersCrossingTheCamerasViewsRaiseNoCameraFault)
   std::map<std::string, double> max_hidden_m;
   std::map<std::string, std::size_t> states;
     const double settle_s = 1001.0;  // the clock starts at 1000 s; the first second is the start-up
+  // The scenario ends at 1015 s (walkers_all_doors.yaml, duration_s 15): the simulator then stops
+  // publishing and every input goes stale, as it should; that end is not the walkers' doing.
+  const double end_s = 1014.95;
+  const auto inRun = [&](const ros::Time& stamp) { return stamp.toSec() >= settle_s && stamp.toSec() < end_s; };
 
   ros::Subscriber fused_sub = nh.subscribe<cell_msgs::FusedDistance>("depth_safety/distance", 5000, [&](const cell_msgs::FusedDistanceConstPtr& m) {
     std::lock_guard<std::mutex> lock(mutex);
-    if (m->header.stamp.toSec() < settle_s)
+    if (!inRun(m->header.stamp))
       return;
     ++fused;
     if (m->discontinuity && discontinuities++ == 0)
@@ -60,7 +64,7 @@ TEST(Walkers, FastWalkersCrossingTheCamerasViewsRaiseNoCameraFault)
   {
     subs.push_back(nh.subscribe<cell_msgs::SensorHealth>(camera + "/health", 1000, [&, camera](const cell_msgs::SensorHealthConstPtr& m) {
       std::lock_guard<std::mutex> lock(mutex);
-      if (m->header.stamp.toSec() < settle_s || m->ok)
+      if (!inRun(m->header.stamp) || m->ok)
         return;
       if (unhealthy[camera]++ == 0)
         for (const auto& r : m->reasons)
@@ -91,7 +95,7 @@ TEST(Walkers, FastWalkersCrossingTheCamerasViewsRaiseNoCameraFault)
   }
   ros::Subscriber state_sub = nh.subscribe<cell_msgs::SafetyState>("safety/state", 5000, [&](const cell_msgs::SafetyStateConstPtr& m) {
     std::lock_guard<std::mutex> lock(mutex);
-    if (m->header.stamp.toSec() < settle_s)
+    if (!inRun(m->header.stamp))
       return;
     ++states[m->state];
     estops += m->state == "EMERGENCY_STOP" ? 1 : 0;
