@@ -9,8 +9,10 @@ master of its own, so a running cell is not disturbed) and reports the checks of
 
 Per camera: the checks seen, the verdict, and from the newest check the static-scene residual at the calibrated pose and
 after alignment (mm), the pose error (mm, degrees), the correction (true pose = calibrated pose *
-correction, in the optical frame) and the check's time. Exit status: 0 every camera passes, 1 a
-camera is faulted or failed a check, 2 a camera gave no decided check.
+correction, in the optical frame) and the check's time. It stops after `checks` checks per
+camera, at `timeout_s`, at the end of the bag, or when the simulated cell's scenario is over
+(/sim/finished). Exit status: 0 every camera passes, 1 a camera is faulted or failed a check, 2 a
+camera gave no decided check.
 """
 import math
 import os
@@ -73,6 +75,7 @@ def main():
             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     import rospy
     from cell_msgs.msg import CalibrationCheck
+    from std_msgs.msg import Bool
 
     deadline = time.monotonic() + opts["timeout_s"]
     while True:
@@ -97,6 +100,13 @@ def main():
             results[msg.camera].append(msg)
 
     subs = [rospy.Subscriber(c + "/calibration", CalibrationCheck, on_check, queue_size=100) for c in cameras]
+    finished = []  # the simulator's scenario is over: no more checks will come
+
+    def on_finished(msg):
+        if msg.data and not finished:
+            finished.append(time.monotonic())
+
+    subs.append(rospy.Subscriber("/sim/finished", Bool, on_finished, queue_size=1))
     print("[calibrate-check] waiting for %d checks of %s (timeout %.0f s)" % (opts["checks"], ", ".join(cameras),
                                                                               opts["timeout_s"]), flush=True)
     last_report = 0
@@ -107,6 +117,9 @@ def main():
                 break
             if replay is not None and replay.poll() is not None and time.monotonic() > last_report + 1:
                 break  # the bag is over
+            if finished and time.monotonic() > finished[0] + 1.0:
+                print("[calibrate-check] the scenario is over", flush=True)
+                break
             if time.monotonic() > last_report + 2:
                 print("[calibrate-check] " + ", ".join("%s %d/%d" % (c, n, opts["checks"]) for c, n in zip(cameras, counts)),
                       flush=True)

@@ -17,7 +17,7 @@ PACKAGES=(
   python3-rosbag librosbag-dev python3-rostopic python3-rosnode python3-rosparam
   ros-message-generation ros-message-runtime libstd-msgs-dev
   # nodelets and plugins
-  libnodeletlib-dev libnodelet-dev libnodeletlib-tools pluginlib-dev
+  libnodeletlib-dev libnodelet-dev libnodeletlib-tools pluginlib-dev libtopic-tools-dev
   # messages
   libsensor-msgs-dev libgeometry-msgs-dev libvisualization-msgs-dev libdiagnostic-msgs-dev
   ros-sensor-msgs ros-visualization-msgs ros-diagnostic-msgs

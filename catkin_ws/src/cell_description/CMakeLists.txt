@@ -75,6 +75,12 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest_gtest(test_safety_fig18 test/safety_fig18.test test/nodes/safety_fig18.cpp)
   target_link_libraries(test_safety_fig18 ${catkin_LIBRARIES})
   add_rostest_gtest(test_safety_fig19 test/safety_fig19.test test/nodes/safety_fig19.cpp)
+  # The same figures on a real cell's layout (issue 18 item 4): the simulator emits the stock
+  # drivers' topics and frames, the stack takes them through launch/hardware.launch's adapters.
+  add_rostest(test/safety_fig18.test ARGS layout:=drivers DEPENDENCIES test_safety_fig18)
+  add_rostest(test/safety_fig19.test ARGS layout:=drivers DEPENDENCIES test_safety_fig19)
+  add_rostest(test/depth_input.test)
+  add_rostest(test/calibrate_check.test)
   target_link_libraries(test_safety_fig19 ${catkin_LIBRARIES})
   add_rostest_gtest(test_safety_manager_contract test/safety_manager_contract.test test/nodes/safety_manager_contract.cpp)
   target_link_libraries(test_safety_manager_contract ${catkin_LIBRARIES})

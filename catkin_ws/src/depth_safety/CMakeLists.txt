@@ -33,7 +33,7 @@ target_link_libraries(depth_safety_core ${cell_model_LIBRARIES} ${depth_render_L
 
 # Thin nodelet layer
 add_library(depth_safety_nodelets src/nodelets/robot_render.cpp src/nodelets/robot_filter.cpp src/nodelets/distance.cpp
-  src/nodelets/distance_fusion.cpp src/nodelets/latency_probe.cpp)
+  src/nodelets/distance_fusion.cpp src/nodelets/latency_probe.cpp src/nodelets/depth_input.cpp)
 target_link_libraries(depth_safety_nodelets depth_safety_core ${core_libraries})
 add_dependencies(depth_safety_nodelets ${catkin_EXPORTED_TARGETS})
 

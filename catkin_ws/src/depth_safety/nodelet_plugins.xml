@@ -11,6 +11,9 @@
   <class name="depth_safety/DistanceFusion" type="depth_safety::DistanceFusionNodelet" base_class_type="nodelet::Nodelet">
     <description>Minimum distance over the working cameras, eq. 10 scaling, ISO/TS 15066 S_p, discontinuity check, markers.</description>
   </class>
+  <class name="depth_safety/DepthInput" type="depth_safety::DepthInput" base_class_type="nodelet::Nodelet">
+    <description>A stock depth driver's layout (kinect2_bridge: sd/image_depth_rect, a stamp offset, the raw lens' D) as the pipeline's input; refuses a distorted image.</description>
+  </class>
   <class name="depth_safety/LatencyProbe" type="depth_safety::LatencyProbe" base_class_type="nodelet::Nodelet">
     <description>Measuring tool: time from a depth frame's arrival to the first fused distance using it.</description>
   </class>

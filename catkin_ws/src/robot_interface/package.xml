@@ -15,11 +15,17 @@
   <depend>cell_model</depend>
   <depend>cell_msgs</depend>
   <depend>diagnostic_updater</depend>
+  <depend>nodelet</depend>
+  <depend>pluginlib</depend>
   <depend>roscpp</depend>
+  <depend>topic_tools</depend>
   <depend>safety_channel</depend>
   <build_depend>libcpp-httplib-dev</build_depend>
   <build_depend>libssl-dev</build_depend>
   <exec_depend>libcpp-httplib0.11</exec_depend>
   <exec_depend>libssl3</exec_depend>
   <test_depend>rosunit</test_depend>
+  <export>
+    <nodelet plugin="${prefix}/nodelet_plugins.xml"/>
+  </export>
 </package>

@@ -33,3 +33,8 @@ analyzers:
     type: diagnostic_aggregator/GenericAnalyzer
     path: Gestures (outer cameras)
     startswith: ['gesture_tracker_', 'gesture_commander']
+  devices:
+    type: diagnostic_aggregator/GenericAnalyzer
+    path: Devices (launch/hardware.launch's adapters, the robot interface)
+    startswith: ['joint_states_relay', 'robot_status_relay', 'cell_io_relay', 'safe_io_relay', 'kinect_outer_left_depth_input',
+                 'kinect_outer_right_depth_input', 'robot_interface']

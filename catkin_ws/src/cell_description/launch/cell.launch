@@ -25,7 +25,9 @@
   <arg name="fault_file" default="" doc="add the faults of this file (config/faults/) to the scenario's"/>
   <arg name="status" default="true" doc="print a one-line status of the cell every second (scripts/cell_status.py)"/>
   <arg name="record" default="" doc="record what a replay needs to this bag file (absolute path)"/>
-  <arg name="split_joint_states" default="false" doc="the simulator publishes joint states as a real cell's robot driver (its axes, 200 Hz) and door PLC (the doors, 10 Hz) do: separate messages, merged per joint name by every consumer"/>
+  <arg name="layout" default="native" doc="native: the simulator publishes the stack's own topics and frames; drivers: a real cell's stock drivers' layout (kinect2_bridge, sick_safetyscanners, a robot driver and a door PLC on topics of their own), taken through launch/hardware.launch's adapters (launch/include/device_adapters.launch)"/>
+  <arg name="camera_stamp_offset_s" default="$(eval 0.025 if arg('layout') == 'drivers' else 0.0)" doc="layout drivers: the simulated drivers stamp their depth frames this much after the exposure, and the adapters move them back by as much (s)"/>
+  <arg name="split_joint_states" default="$(eval arg('layout') == 'drivers')" doc="the simulator publishes joint states as a real cell's robot driver (its axes, 200 Hz) and door PLC (the doors, 10 Hz) do: separate messages, merged per joint name by every consumer"/>
   <arg name="robot_without_safety" default="$(eval not arg('safety'))" doc="the simulated robot runs its program with no safety manager (the controller's watchdog off): only for component runs without the safety manager, which is why it follows safety:=false; the simulator warns loudly"/>
   <arg name="safety_process" default="false" doc="the safety manager in a nodelet manager of its own (safety_process), as a real cell's Safety PLC is a device of its own: the controller's watchdog then sees it stall or die alone (test/safety_link_loss.test)"/>
   <arg name="key_file" default="$(optenv CELL_KEY_FILE)" doc="the cell's safety key: 32 random bytes in a file only the cell's user can read (./cell makes one in the data folder)"/>
@@ -62,69 +64,61 @@
          still: component runs say so explicitly. -->
     <param name="robot_without_safety" value="$(arg robot_without_safety)"/>
     <param name="split_joint_states" value="$(arg split_joint_states)"/>
+    <param name="layout" value="$(arg layout)"/>
+    <param name="camera_stamp_offset_s" value="$(arg camera_stamp_offset_s)"/>
     <!-- The part a scenario puts on the table: its thresholds and surface model. -->
     <param name="thresholds_file" value="$(arg process_config)/thresholds.yaml"/>
     <param name="qa_model_file" value="$(arg process_config)/qa_model.yaml"/>
   </node>
 
-  <include if="$(arg process)" file="$(find cell_description)/launch/include/process.launch">
+  <!-- The drivers' layout: through the adapters of a real cell (launch/hardware.launch). -->
+  <include if="$(eval layout == 'drivers')" file="$(find cell_description)/launch/include/device_adapters.launch">
+    <arg name="manager" value="$(arg manager)"/>
+    <arg name="filtering" value="$(arg filtering)"/>
+    <arg name="gestures" value="$(arg gestures)"/>
+    <arg name="camera_image_topic" value="sd/image_depth_rect"/>
+    <arg name="camera_info_topic" value="sd/camera_info"/>
+    <arg name="camera_rectified" value="true"/>
+    <arg name="kinect_inner_left_stamp_offset_s" value="$(arg camera_stamp_offset_s)"/>
+    <arg name="kinect_inner_right_stamp_offset_s" value="$(arg camera_stamp_offset_s)"/>
+    <arg name="kinect_outer_left_stamp_offset_s" value="$(arg camera_stamp_offset_s)"/>
+    <arg name="kinect_outer_right_stamp_offset_s" value="$(arg camera_stamp_offset_s)"/>
+    <arg name="robot_joint_states" value="/robot_driver/joint_states"/>
+    <arg name="robot_status" value="/robot_driver/status"/>
+    <arg name="plc_joint_states" value="/plc/joint_states"/>
+    <arg name="plc_cell_io" value="/plc/cell_io"/>
+    <arg name="plc_safe_io" value="/plc/safe_io"/>
+  </include>
+
+  <!-- Everything that runs on the simulator's sensors, as on a real cell's (launch/hardware.launch). -->
+  <include file="$(find cell_description)/launch/include/stack.launch">
+    <arg name="manager" value="$(arg manager)"/>
+    <arg name="process" value="$(arg process)"/>
     <arg name="strategy" value="$(arg strategy)"/>
     <arg name="database_url" value="$(arg database_url)"/>
-    <arg name="config" value="$(arg process_config)"/>
-    <arg name="key_file" value="$(arg key_file)"/>
+    <arg name="process_config" value="$(arg process_config)"/>
     <arg name="demo_operator" value="$(arg demo_operator)"/>
-  </include>
-
-  <include if="$(arg filtering)" file="$(find cell_description)/launch/include/depth_pipeline.launch">
-    <arg name="manager" value="$(arg manager)"/>
+    <arg name="filtering" value="$(arg filtering)"/>
     <arg name="remote_camera" value="$(arg remote_camera)"/>
-    <arg name="config" value="$(arg depth_config)"/>
     <arg name="distance" value="$(arg distance)"/>
-    <arg name="key_file" value="$(arg key_file)"/>
-  </include>
-
-  <include if="$(arg scanners)" file="$(find cell_description)/launch/include/scanner_zones.launch">
-    <arg name="manager" value="$(arg manager)"/>
-    <arg name="config" value="$(arg scanner_config)"/>
-    <arg name="key_file" value="$(arg key_file)"/>
-  </include>
-
-  <node if="$(eval arg('safety') and arg('safety_process'))" pkg="nodelet" type="nodelet" name="safety_process" args="manager" output="screen"/>
-  <include if="$(arg safety)" file="$(find cell_description)/launch/include/safety_manager.launch">
-    <arg name="manager" value="$(eval 'safety_process' if arg('safety_process') else arg('manager'))"/>
-    <arg name="required" value="$(eval not arg('safety_process'))"/>
-    <arg name="config" value="$(arg safety_config)"/>
+    <arg name="depth_config" value="$(arg depth_config)"/>
+    <arg name="scanners" value="$(arg scanners)"/>
+    <arg name="scanner_config" value="$(arg scanner_config)"/>
+    <arg name="safety" value="$(arg safety)"/>
+    <arg name="safety_config" value="$(arg safety_config)"/>
+    <arg name="safety_process" value="$(arg safety_process)"/>
+    <arg name="gestures" value="$(arg gestures)"/>
+    <arg name="gesture_config" value="$(arg gesture_config)"/>
     <arg name="key_file" value="$(arg key_file)"/>
     <arg name="event_log_file" value="$(arg event_log_file)"/>
     <arg name="state_file" value="$(arg state_file)"/>
+    <arg name="record" value="$(arg record)"/>
+    <arg name="clouds" value="$(arg clouds)"/>
+    <arg name="status" value="$(arg status)"/>
+    <arg name="rviz" value="$(arg rviz)"/>
+    <arg name="rviz_config" value="$(arg rviz_config)"/>
+    <arg name="camera_frame_suffix" value="$(eval '_ir_optical_frame' if arg('layout') == 'drivers' else '_depth_optical_frame')"/>
+    <arg name="scan_topic" value="$(eval 'sick_safetyscanners/scan' if arg('layout') == 'drivers' else 'scan')"/>
+    <arg name="scanner_frame_suffix" value="$(eval '_scan' if arg('layout') == 'drivers' else '_link')"/>
   </include>
-
-  <include if="$(arg gestures)" file="$(find cell_description)/launch/include/gesture_tracking.launch">
-    <arg name="manager" value="$(arg manager)"/>
-    <arg name="config" value="$(arg gesture_config)"/>
-    <arg name="key_file" value="$(arg key_file)"/>
-  </include>
-
-  <!-- What a replay (launch/replay.launch) needs: the sensors, joint states, cell I/O, static TF
-       (the rest of TF comes again from robot_state_publisher) and the ground truth; and what the
-       run made of them (the distances, the scanners' state, the safety manager's outputs), for
-       the plots (scripts/plot_run.py) and to compare a replay with (it plays them under
-       /recorded/). -->
-  <node if="$(eval record != '')" pkg="rosbag" type="record" name="record" output="screen"
-        args="-O $(arg record) --lz4 -e '/kinect_[a-z_]+/depth/(image_raw|camera_info)|/scanner_[0-9]+/scan|/joint_states|/cell/io|/robot/status|/tf_static|/ground_truth/(distance|people)|/sim/status|/kinect_inner_[a-z]+/distance|/depth_safety/distance|/scanner_zones/state|/safety/(state|speed_command|speed_telegram|events|phase|command)|/gestures/.*'"/>
-
-  <group if="$(arg clouds)">
-    <include file="$(find cell_description)/launch/include/depth_cloud.launch">
-      <arg name="camera" value="kinect_inner_left"/>
-      <arg name="manager" value="$(arg manager)"/>
-    </include>
-    <include file="$(find cell_description)/launch/include/depth_cloud.launch">
-      <arg name="camera" value="kinect_inner_right"/>
-      <arg name="manager" value="$(arg manager)"/>
-    </include>
-  </group>
-
-  <node if="$(arg status)" pkg="cell_description" type="cell_status.py" name="cell_status" output="screen"/>
-
-  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(arg rviz_config)"/>
 </launch>

@@ -66,13 +66,16 @@
        their stamps: a depth frame, rendered and sent later than the joint states of its instant,
        and one scanner's scans can come up to a few frames behind. The data-time checks of that
        order are widened to order_tolerance_s (the Distance nodelets and the fusion both get both
-       keys: each checks that a distance may step back at least as far as a frame may lag). -->
+       keys: each checks that a distance may step back at least as far as a frame may lag). The
+       bag's /clock (rosbag play, 100 Hz) can reach the safety manager after the data it times: a
+       distance "in the future" by a stalled clock message is that order too (a replay once saw
+       52 ms). -->
   <rosparam unless="$(eval float(order_tolerance_s) == 0)" subst_value="true">
     kinect_inner_left_distance: {max_frame_age_s: $(arg order_tolerance_s), max_stamp_step_back_s: $(arg step_back_s)}
     kinect_inner_right_distance: {max_frame_age_s: $(arg order_tolerance_s), max_stamp_step_back_s: $(arg step_back_s)}
     scanner_zones: {max_scan_skew_override_s: $(arg order_tolerance_s)}
     distance_fusion: {max_frame_age_s: $(arg order_tolerance_s), max_stamp_step_back_s: $(arg step_back_s)}
-    safety_manager: {max_stamp_step_back_s: $(arg step_back_s)}
+    safety_manager: {max_stamp_step_back_s: $(arg step_back_s), max_future_stamp_s: $(arg order_tolerance_s)}
   </rosparam>
   <node if="$(arg status)" pkg="cell_description" type="cell_status.py" name="cell_status" output="screen"/>
   <!-- What the recorded run made of its inputs is played under /recorded/, beside what this

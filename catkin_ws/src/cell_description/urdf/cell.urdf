@@ -506,6 +506,13 @@
     <child link="kinect_inner_left_depth_optical_frame"/>
     <origin xyz="0 0 0" rpy="-1.57079632679 0 -1.57079632679"/>
   </joint>
+  <!-- kinect2_bridge's frame of kinect_inner_left's depth (launch/hardware.launch): the depth optical frame -->
+  <link name="kinect_inner_left_ir_optical_frame"/>
+  <joint name="kinect_inner_left_ir_optical_joint" type="fixed">
+    <parent link="kinect_inner_left_depth_optical_frame"/>
+    <child link="kinect_inner_left_ir_optical_frame"/>
+    <origin xyz="0 0 0" rpy="0 0 0"/>
+  </joint>
   <!-- Kinect V2 kinect_inner_right (inner) -->
   <link name="kinect_inner_right_link">
     <visual>
@@ -528,6 +535,13 @@
     <parent link="kinect_inner_right_link"/>
     <child link="kinect_inner_right_depth_optical_frame"/>
     <origin xyz="0 0 0" rpy="-1.57079632679 0 -1.57079632679"/>
+  </joint>
+  <!-- kinect2_bridge's frame of kinect_inner_right's depth (launch/hardware.launch): the depth optical frame -->
+  <link name="kinect_inner_right_ir_optical_frame"/>
+  <joint name="kinect_inner_right_ir_optical_joint" type="fixed">
+    <parent link="kinect_inner_right_depth_optical_frame"/>
+    <child link="kinect_inner_right_ir_optical_frame"/>
+    <origin xyz="0 0 0" rpy="0 0 0"/>
   </joint>
   <!-- Kinect V2 kinect_outer_left (outer) -->
   <link name="kinect_outer_left_link">
@@ -552,6 +566,13 @@
     <child link="kinect_outer_left_depth_optical_frame"/>
     <origin xyz="0 0 0" rpy="-1.57079632679 0 -1.57079632679"/>
   </joint>
+  <!-- kinect2_bridge's frame of kinect_outer_left's depth (launch/hardware.launch): the depth optical frame -->
+  <link name="kinect_outer_left_ir_optical_frame"/>
+  <joint name="kinect_outer_left_ir_optical_joint" type="fixed">
+    <parent link="kinect_outer_left_depth_optical_frame"/>
+    <child link="kinect_outer_left_ir_optical_frame"/>
+    <origin xyz="0 0 0" rpy="0 0 0"/>
+  </joint>
   <!-- Kinect V2 kinect_outer_right (outer) -->
   <link name="kinect_outer_right_link">
     <visual>
@@ -575,6 +596,13 @@
     <child link="kinect_outer_right_depth_optical_frame"/>
     <origin xyz="0 0 0" rpy="-1.57079632679 0 -1.57079632679"/>
   </joint>
+  <!-- kinect2_bridge's frame of kinect_outer_right's depth (launch/hardware.launch): the depth optical frame -->
+  <link name="kinect_outer_right_ir_optical_frame"/>
+  <joint name="kinect_outer_right_ir_optical_joint" type="fixed">
+    <parent link="kinect_outer_right_depth_optical_frame"/>
+    <child link="kinect_outer_right_ir_optical_frame"/>
+    <origin xyz="0 0 0" rpy="0 0 0"/>
+  </joint>
   <!-- Safety laser scanner scanner_1: scan plane = x-y plane of this frame -->
   <link name="scanner_1_link">
     <visual>
@@ -592,6 +620,13 @@
     <child link="scanner_1_link"/>
     <origin xyz="-2.4 1.7 0.5" rpy="0 0 -0.6163"/>
   </joint>
+  <!-- scanner_1's driver frame (launch/hardware.launch): the scan plane -->
+  <link name="scanner_1_scan"/>
+  <joint name="scanner_1_scan_joint" type="fixed">
+    <parent link="scanner_1_link"/>
+    <child link="scanner_1_scan"/>
+    <origin xyz="0 0 0" rpy="0 0 0"/>
+  </joint>
   <!-- Safety laser scanner scanner_2: scan plane = x-y plane of this frame -->
   <link name="scanner_2_link">
     <visual>
@@ -608,5 +643,12 @@
     <parent link="cell"/>
     <child link="scanner_2_link"/>
     <origin xyz="2.4 -1.7 0.5" rpy="0 0 2.5253"/>
+  </joint>
+  <!-- scanner_2's driver frame (launch/hardware.launch): the scan plane -->
+  <link name="scanner_2_scan"/>
+  <joint name="scanner_2_scan_joint" type="fixed">
+    <parent link="scanner_2_link"/>
+    <child link="scanner_2_scan"/>
+    <origin xyz="0 0 0" rpy="0 0 0"/>
   </joint>
 </robot>

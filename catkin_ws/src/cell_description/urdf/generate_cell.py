@@ -611,11 +611,20 @@ def generate(out_dir):
         u.link(cam + "_depth_optical_frame")
         u.joint(cam + "_optical_joint", "fixed", cam + "_link", cam + "_depth_optical_frame",
                 rpy=(-math.pi / 2, 0, -math.pi / 2))
+        # The stock Kinect V2 driver's name for the same frame (iai_kinect2's kinect2_bridge with
+        # base_name = the camera's name): its depth images are stamped in <base>_ir_optical_frame.
+        u.link(cam + "_ir_optical_frame",
+               comment="kinect2_bridge's frame of %s's depth (launch/hardware.launch): the depth optical frame" % cam)
+        u.joint(cam + "_ir_optical_joint", "fixed", cam + "_depth_optical_frame", cam + "_ir_optical_frame")
     emit("sensors/safety_scanner.stl", scanner(COLLISION), "safety_scanner")
     for name, cfg in sensors["scanners"].items():
         u.link(name + "_link", "sensors/safety_scanner.stl", "sensors/safety_scanner.stl", "scanner_yellow",
                comment="Safety laser scanner %s: scan plane = x-y plane of this frame" % name)
         u.joint(name + "_joint", "fixed", "cell", name + "_link", cfg["xyz"], cfg["rpy"])
+        # The frame a stock safety-scanner driver stamps its scans in (sick_safetyscanners'
+        # ~frame_id, set per device in its namespace; launch/hardware.launch): the scan plane.
+        u.link(name + "_scan", comment="%s's driver frame (launch/hardware.launch): the scan plane" % name)
+        u.joint(name + "_scan_joint", "fixed", name + "_link", name + "_scan")
 
     u.lines.append("</robot>")
     with open(os.path.join(out_dir, "cell.urdf"), "w") as fh:

@@ -1,5 +1,7 @@
 #include "depth_safety/distance_fusion.h"
 
+#include "cell_model/format.h"
+
 #include "cell_model/require_range.h"
 
 #include <algorithm>
@@ -14,12 +16,7 @@ namespace
 
 using cell_model::requireRange;
 
-std::string fmt(double v)
-{
-  char buf[32];
-  std::snprintf(buf, sizeof(buf), "%.3f", v);
-  return buf;
-}
+std::string fmt(double v) { return cell_model::fixed3(v); }
 
 }  // namespace
 

@@ -233,6 +233,47 @@ TEST(InputChecks, CameraInfoMustBeAUsablePinholeCamera)
   EXPECT_NE(checkCameraInfo(cameraInfoFields(m)), "");
 }
 
+TEST(InputChecks, ADistortedCameraIsRefused)
+{
+  // A raw image's camera_info (the Kinect V2 IR lens): the pinhole projection would misplace
+  // every pixel away from the centre.
+  sensor_msgs::CameraInfo m = goodInfo();
+  m.D = { 0.0905, -0.2669, 0.0, 0.0, 0.0955 };
+  const std::string why = checkCameraInfo(cameraInfoFields(m));
+  EXPECT_NE(why.find("distortion"), std::string::npos) << why;
+  EXPECT_NE(why.find("rectified"), std::string::npos) << why;
+}
+
+TEST(InputChecks, DriverCameraInfoOfARectifiedInputUsesPAndNoDistortion)
+{
+  // kinect2_bridge sends the raw camera's D with its rectified image; the image follows P.
+  sensor_msgs::CameraInfo m = goodInfo();
+  m.D = { 0.0905, -0.2669, 0.0, 0.0, 0.0955 };
+  m.P = { 360.0, 0, 250.0, 0, 0, 361.0, 210.0, 0, 0, 0, 1, 0 };
+  CameraInfoFields out;
+  EXPECT_EQ(adaptDriverCameraInfo(cameraInfoFields(m), true, out), "");
+  const std::array<double, 9> expected_k{ 360.0, 0, 250.0, 0, 361.0, 210.0, 0, 0, 1 };
+  EXPECT_EQ(out.K, expected_k);
+  EXPECT_EQ(out.D, std::vector<double>(5, 0.0));
+  EXPECT_EQ(checkCameraInfo(out), "");
+  // Not declared rectified: a distorted image, refused.
+  const std::string why = adaptDriverCameraInfo(cameraInfoFields(m), false, out);
+  EXPECT_NE(why.find("distorted image"), std::string::npos) << why;
+  // Rectified but no P, or P of a stereo pair's second camera: no projection to take.
+  sensor_msgs::CameraInfo no_p = m;
+  no_p.P.fill(0.0);
+  EXPECT_NE(adaptDriverCameraInfo(cameraInfoFields(no_p), true, out).find("no P"), std::string::npos);
+  sensor_msgs::CameraInfo stereo = m;
+  stereo.P[3] = -18.0;
+  EXPECT_NE(adaptDriverCameraInfo(cameraInfoFields(stereo), true, out).find("P is not"), std::string::npos);
+  // No distortion: passed on as it is, rectified or not.
+  for (bool rectified : { false, true })
+  {
+    EXPECT_EQ(adaptDriverCameraInfo(cameraInfoFields(goodInfo()), rectified, out), "");
+    EXPECT_EQ(out.K, cameraInfoFields(goodInfo()).K);
+  }
+}
+
 TEST(InputChecks, JointStatesNeedOneFiniteValuePerUniqueName)
 {
   EXPECT_EQ(checkJointState(goodJoints()), "");

@@ -131,20 +131,24 @@ public:
     speed_rx_.start(
         nh, "safety/speed_telegram", ros::this_node::getName(), key, rc,
         [this](const cell_msgs::SpeedCommandConstPtr& m, const std::string&) {
-          std::lock_guard<std::mutex> lock(mutex_);
-          adapter_->onCommand(fromMsg(*m), steadyNow());
+          guarded("speed telegram", [&] {
+            std::lock_guard<std::mutex> lock(mutex_);
+            adapter_->onCommand(fromMsg(*m), steadyNow());
+          });
         },
         [this](safety_channel::Verdict, const std::string& why) {
           ROS_WARN_THROTTLE(1.0, "robot interface: speed telegram rejected: %s", why.c_str());
         });
     io_sub_ = nh.subscribe<cell_msgs::SafeIO>("cell/safe_io", 20, [this](const cell_msgs::SafeIOConstPtr& m) {
-      SafeIOImage io;
-      io.protective_stop = m->protective_stop;
-      io.emergency_stop = m->emergency_stop;
-      io.speed_limit_active = m->speed_limit_active;
-      io.speed_limit_mm_s = m->speed_limit_mm_s;
-      std::lock_guard<std::mutex> lock(mutex_);
-      adapter_->onSafeIO(io, steadyNow());
+      guarded("safe I/O", [&] {
+        SafeIOImage io;
+        io.protective_stop = m->protective_stop;
+        io.emergency_stop = m->emergency_stop;
+        io.speed_limit_active = m->speed_limit_active;
+        io.speed_limit_mm_s = m->speed_limit_mm_s;
+        std::lock_guard<std::mutex> lock(mutex_);
+        adapter_->onSafeIO(io, steadyNow());
+      });
     });
     worker_ = std::make_unique<cell_model::LatestJobWorker<int>>([this](int& job) { call(job); }, [](const std::string& what) {
       ROS_ERROR_THROTTLE(1.0, "robot interface: %s", what.c_str());
@@ -156,6 +160,25 @@ public:
   ~RwsSpeedAdapter() { worker_.reset(); }  // its thread uses the members below
 
 private:
+  // A callback's body: nothing it throws leaves the callback (the input is then not taken, and
+  // the adapter's own staleness rule brings the override to 0).
+  template <class F>
+  void guarded(const char* input, F&& body)
+  {
+    try
+    {
+      body();
+    }
+    catch (const std::exception& e)
+    {
+      ROS_ERROR_THROTTLE(1.0, "robot interface: %s: %s", input, e.what());
+    }
+    catch (...)
+    {
+      ROS_ERROR_THROTTLE(1.0, "robot interface: %s: unknown exception", input);
+    }
+  }
+
   // Decides at rate_hz; the HTTP call is the worker's, one at a time.
   void tick()
   {

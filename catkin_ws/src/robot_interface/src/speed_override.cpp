@@ -1,5 +1,7 @@
 #include "robot_interface/speed_override.h"
 
+#include "cell_model/format.h"
+
 #include "cell_model/require_range.h"
 
 #include <algorithm>
@@ -14,12 +16,7 @@ namespace
 
 using cell_model::requireRange;
 
-std::string seconds(double s)
-{
-  char buf[32];
-  std::snprintf(buf, sizeof(buf), "%.3f s", s);
-  return buf;
-}
+std::string seconds(double s) { return cell_model::fixed3(s) + " s"; }
 
 bool isStop(const SpeedCommand& c) { return c.mode != SpeedCommand::Mode::Run; }
 

@@ -7,9 +7,11 @@
   <arg name="manager" default="cell_manager" doc="nodelet manager to load into"/>
   <arg name="config" default="$(find cell_description)/config/depth_safety.yaml" doc="pipeline parameters"/>
   <arg name="key_file" default="$(optenv CELL_KEY_FILE)" doc="the cell's safety key (a file only the cell's user can read)"/>
+  <arg name="frame_suffix" default="_depth_optical_frame" doc="the cameras' frames are {camera}{frame_suffix}"/>
   <node pkg="nodelet" type="nodelet" name="distance_fusion" args="load depth_safety/DistanceFusion $(arg manager)"
         output="screen" required="true">
     <rosparam command="load" file="$(arg config)"/>
     <param name="key_file" value="$(arg key_file)"/>
+    <rosparam param="optical_frames" subst_value="true">[kinect_inner_left$(arg frame_suffix), kinect_inner_right$(arg frame_suffix)]</rosparam>
   </node>
 </launch>

@@ -9,15 +9,18 @@
   <arg name="manager" default="cell_manager" doc="nodelet manager to load into"/>
   <arg name="config" default="$(find cell_description)/config/gesture_tracking.yaml" doc="tracking and gesture parameters"/>
   <arg name="key_file" default="$(optenv CELL_KEY_FILE)" doc="the cell's safety key (a file only the cell's user can read)"/>
+  <arg name="frame_suffix" default="_depth_optical_frame" doc="the outer cameras' image frames are {camera}{frame_suffix}"/>
   <node pkg="nodelet" type="nodelet" name="gesture_tracker_left" args="load gesture_tracking/GestureTracker $(arg manager)"
         output="screen" required="true">
     <param name="camera" value="kinect_outer_left"/>
+    <param name="optical_frame" value="kinect_outer_left$(arg frame_suffix)"/>
     <param name="config_file" value="$(arg config)"/>
     <param name="key_file" value="$(arg key_file)"/>
   </node>
   <node pkg="nodelet" type="nodelet" name="gesture_tracker_right" args="load gesture_tracking/GestureTracker $(arg manager)"
         output="screen" required="true">
     <param name="camera" value="kinect_outer_right"/>
+    <param name="optical_frame" value="kinect_outer_right$(arg frame_suffix)"/>
     <param name="config_file" value="$(arg config)"/>
     <param name="key_file" value="$(arg key_file)"/>
   </node>

@@ -8,9 +8,14 @@
   <arg name="manager" default="cell_manager" doc="nodelet manager to load into"/>
   <arg name="config" default="$(find cell_description)/config/scanner_zones.yaml" doc="zones and detection parameters"/>
   <arg name="key_file" default="$(optenv CELL_KEY_FILE)" doc="the cell's safety key (a file only the cell's user can read)"/>
+  <arg name="scan_topic" default="scan" doc="each scanner's scans are on /{scanner}/{scan_topic} (launch/hardware.launch: sick_safetyscanners/scan)"/>
+  <arg name="frame_suffix" default="_link" doc="and stamped in {scanner}{frame_suffix} (launch/hardware.launch: _scan)"/>
   <node pkg="nodelet" type="nodelet" name="scanner_zones" args="load scanner_zones/ScannerZones $(arg manager)"
         output="screen" required="true">
     <param name="config_file" value="$(arg config)"/>
     <param name="key_file" value="$(arg key_file)"/>
+    <rosparam param="scanner_frames" subst_value="true">[scanner_1$(arg frame_suffix), scanner_2$(arg frame_suffix)]</rosparam>
+    <remap from="scanner_1/scan" to="scanner_1/$(arg scan_topic)"/>
+    <remap from="scanner_2/scan" to="scanner_2/$(arg scan_topic)"/>
   </node>
 </launch>

@@ -209,7 +209,7 @@ private:
       safety_channel::refuseUnknownParameters(
           pnh, getName(),
           { "scenario_file", "sensors_file", "nice", "realtime", "lockstep", "lockstep_timeout_s", "exit_at_end",
-            "robot_without_safety", "split_joint_states", "door_joint_rate_hz", "clock_start_s", "status_period_s", "lockstep_ack_topics", "fault_file", "speed_senders",
+            "robot_without_safety", "split_joint_states", "layout", "camera_stamp_offset_s", "door_joint_rate_hz", "clock_start_s", "status_period_s", "lockstep_ack_topics", "fault_file", "speed_senders",
             "telegram_max_age_s", "program_senders", "thresholds_file", "qa_model_file", "key_file" });
     }
     catch (const std::invalid_argument& e)
@@ -238,6 +238,21 @@ private:
     robot_without_safety_ = boolParam(pnh, "robot_without_safety", false);
     // A real cell's layout: the robot driver and the door PLC publish joint states separately.
     split_joint_states_ = boolParam(pnh, "split_joint_states", false);
+    // A real cell's stock drivers' layout (launch/hardware.launch takes it): kinect2_bridge's
+    // topics and frames with a stamp offset, sick_safetyscanners' topic and frame, the robot
+    // driver's and the door PLC's joint states on topics of their own, the PLC's cell I/O.
+    std::string layout = "native";
+    pnh.param("layout", layout, layout);
+    if (layout != "native" && layout != "drivers")
+      fail("parameter ~layout must be 'native' or 'drivers', not '" + layout + "'");
+    drivers_layout_ = layout == "drivers";
+    if (drivers_layout_)
+      split_joint_states_ = true;
+    pnh.param("camera_stamp_offset_s", camera_stamp_offset_s_, 0.0);
+    if (!(camera_stamp_offset_s_ >= 0.0 && camera_stamp_offset_s_ <= 1.0))
+      fail("parameter ~camera_stamp_offset_s must be in [0, 1]");
+    if (camera_stamp_offset_s_ > 0.0 && !drivers_layout_)
+      fail("parameter ~camera_stamp_offset_s needs ~layout drivers (the stack's own layout stamps at exposure)");
     pnh.param("door_joint_rate_hz", door_joint_rate_hz_, 10.0);
     pnh.param("clock_start_s", clock_start_s_, 1000.0);
     pnh.param("status_period_s", status_period_s_, 1.0);
@@ -284,11 +299,13 @@ private:
 
     // Publishers (never lazy: these are the cell's sensors).
     clock_pub_ = nh.advertise<rosgraph_msgs::Clock>("/clock", 10);
-    joint_pub_ = nh.advertise<sensor_msgs::JointState>("joint_states", 50);
-    status_pub_ = nh.advertise<cell_msgs::RobotStatus>("robot/status", 50);
-    safe_io_pub_ = nh.advertise<cell_msgs::SafeIO>("cell/safe_io", 50);
+    joint_pub_ = nh.advertise<sensor_msgs::JointState>(drivers_layout_ ? "robot_driver/joint_states" : "joint_states", 50);
+    if (drivers_layout_)
+      door_joint_pub_ = nh.advertise<sensor_msgs::JointState>("plc/joint_states", 50);
+    status_pub_ = nh.advertise<cell_msgs::RobotStatus>(drivers_layout_ ? "robot_driver/status" : "robot/status", 50);
+    safe_io_pub_ = nh.advertise<cell_msgs::SafeIO>(drivers_layout_ ? "plc/safe_io" : "cell/safe_io", 50);
     program_status_pub_ = nh.advertise<cell_msgs::RobotProgramStatus>("robot/program_status", 20, true);
-    io_pub_ = nh.advertise<cell_msgs::CellIO>("cell/io", 10);
+    io_pub_ = nh.advertise<cell_msgs::CellIO>(drivers_layout_ ? "plc/cell_io" : "cell/io", 10);
     distance_truth_pub_ = nh.advertise<cell_msgs::HumanRobotDistance>("ground_truth/distance", 50);
     people_truth_pub_ = nh.advertise<cell_msgs::PersonArray>("ground_truth/people", 10);
     people_markers_pub_ = nh.advertise<visualization_msgs::MarkerArray>("ground_truth/people_markers", 2);
@@ -297,8 +314,8 @@ private:
     for (const auto& c : sim_->sensors().cameras)
     {
       CameraPubs pubs;
-      pubs.image = nh.advertise<sensor_msgs::Image>(c.name + "/depth/image_raw", 5);
-      pubs.info = nh.advertise<sensor_msgs::CameraInfo>(c.name + "/depth/camera_info", 5);
+      pubs.image = nh.advertise<sensor_msgs::Image>(c.name + (drivers_layout_ ? "/sd/image_depth_rect" : "/depth/image_raw"), 5);
+      pubs.info = nh.advertise<sensor_msgs::CameraInfo>(c.name + (drivers_layout_ ? "/sd/camera_info" : "/depth/camera_info"), 5);
       pubs.labels = nh.advertise<sensor_msgs::Image>("ground_truth/" + c.name + "/labels", 2);
       pubs.ideal = nh.advertise<sensor_msgs::Image>("ground_truth/" + c.name + "/depth", 2);
       camera_pubs_[c.name] = pubs;
@@ -306,7 +323,7 @@ private:
     }
     for (const auto& s : sim_->sensors().scanners)
     {
-      scan_pubs_[s.name] = nh.advertise<sensor_msgs::LaserScan>(s.name + "/scan", 10);
+      scan_pubs_[s.name] = nh.advertise<sensor_msgs::LaserScan>(s.name + (drivers_layout_ ? "/sick_safetyscanners/scan" : "/scan"), 10);
       scanner_configs_[s.name] = s;
     }
     {
@@ -1125,7 +1142,7 @@ private:
     // a loaded machine: a first frame sent before would be lost, and the lockstep would wait for
     // its answer forever. Wait until the sensors' subscriber counts have been steady for 1 s.
     auto sensor_subscribers = [this] {
-      std::size_t n = joint_pub_.getNumSubscribers();
+      std::size_t n = joint_pub_.getNumSubscribers() + door_joint_pub_.getNumSubscribers();
       for (const auto& c : camera_pubs_)
         n += c.second.image.getNumSubscribers() + c.second.info.getNumSubscribers();
       for (const auto& s : scan_pubs_)
@@ -1155,7 +1172,9 @@ private:
       msg->header.stamp = stamp(js.stamp_s);
       msg->name = js.names;
       msg->position = js.positions;
-      joint_pub_.publish(msg);
+      // The door PLC's message (the split joint states: the doors only) on its own topic.
+      const bool doors = drivers_layout_ && !js.names.empty() && js.names.front() != robotAxisNames().front();
+      (doors ? door_joint_pub_ : joint_pub_).publish(msg);
     }
     if (out.robot_status)
     {
@@ -1225,8 +1244,10 @@ private:
   {
     const auto& pubs = camera_pubs_.at(frame.camera);
     const auto& config = camera_configs_.at(frame.camera);
-    const ros::Time t = stamp(frame.stamp_s);
-    const std::string optical = frame.camera + "_depth_optical_frame";
+    // A driver that stamps on reception stamps later than the exposure (without the delay itself:
+    // the frame is sent at once); kinect2_bridge names the frame <base>_ir_optical_frame.
+    const ros::Time t = stamp(frame.stamp_s + camera_stamp_offset_s_);
+    const std::string optical = frame.camera + (drivers_layout_ ? "_ir_optical_frame" : "_depth_optical_frame");
 
     sensor_msgs::ImagePtr image(new sensor_msgs::Image);
     fillImage(*image, frame.image, frame.image.type() == CV_16UC1 ? "16UC1" : "32FC1", t, optical);
@@ -1235,7 +1256,12 @@ private:
     info->width = static_cast<uint32_t>(config.intrinsics.width);
     info->height = static_cast<uint32_t>(config.intrinsics.height);
     info->distortion_model = "plumb_bob";
-    info->D.assign(5, 0.0);
+    // kinect2_bridge's sd/camera_info serves the raw and the rectified image alike: it carries
+    // the IR lens' distortion (a Kinect V2's typical D); the rectified image follows P.
+    if (drivers_layout_)
+      info->D = { 0.0905, -0.2669, 0.0, 0.0, 0.0955 };
+    else
+      info->D.assign(5, 0.0);
     info->K = { config.intrinsics.fx, 0, config.intrinsics.cx, 0, config.intrinsics.fy, config.intrinsics.cy, 0, 0, 1 };
     info->R = { 1, 0, 0, 0, 1, 0, 0, 0, 1 };
     info->P = { config.intrinsics.fx, 0, config.intrinsics.cx, 0, 0, config.intrinsics.fy, config.intrinsics.cy, 0, 0, 0, 1, 0 };
@@ -1276,7 +1302,7 @@ private:
     const auto& config = scanner_configs_.at(scan.scanner);
     sensor_msgs::LaserScanPtr msg(new sensor_msgs::LaserScan);
     msg->header.stamp = stamp(scan.stamp_s);
-    msg->header.frame_id = scan.scanner + "_link";
+    msg->header.frame_id = scan.scanner + (drivers_layout_ ? "_scan" : "_link");
     msg->angle_min = static_cast<float>(config.angle_min);
     msg->angle_max = static_cast<float>(config.angle_min + config.angle_increment * (scan.ranges.size() - 1));
     msg->angle_increment = static_cast<float>(config.angle_increment);
@@ -1459,6 +1485,9 @@ private:
   double door_joint_rate_hz_ = 10.0;
   double lockstep_timeout_s_ = 10.0, clock_start_s_ = 1000.0, status_period_s_ = 1.0;
 
+  ros::Publisher door_joint_pub_;
+  bool drivers_layout_ = false;
+  double camera_stamp_offset_s_ = 0.0;
   ros::Publisher clock_pub_, joint_pub_, status_pub_, io_pub_, distance_truth_pub_, people_truth_pub_, people_markers_pub_,
       sim_status_pub_, finished_pub_, safe_io_pub_;
   std::map<std::string, CameraPubs> camera_pubs_;

@@ -74,6 +74,17 @@ inline std::string checkImage(const ImageLayout& image, const std::string& encod
   return why.str();
 }
 
+/// Numbers as "[a b c]" for a reason.
+inline std::string formatList(const std::vector<double>& values)
+{
+  std::ostringstream out;
+  out << "[";
+  for (std::size_t i = 0; i < values.size(); ++i)
+    out << (i ? " " : "") << values[i];
+  out << "]";
+  return out.str();
+}
+
 /// The fields of a sensor_msgs/CameraInfo the pipeline uses (K) and those that must at least be
 /// numbers (P, D).
 struct CameraInfoFields
@@ -119,7 +130,38 @@ inline std::string checkCameraInfo(const CameraInfoFields& info)
     why << "camera_info P has no focal lengths (fx " << info.P[0] << ", fy " << info.P[5] << ")";
   else if (!finite(info.D))
     why << "camera_info D is not finite";
+  else if (std::any_of(info.D.begin(), info.D.end(), [](double v) { return v != 0.0; }))
+    why << "camera_info has a non-zero distortion (D " << formatList(info.D)
+        << "): the pipeline projects through a pinhole and needs a rectified image (a driver's raw image? "
+           "launch/hardware.launch's depth input takes the rectified topic, e.g. kinect2_bridge's sd/image_depth_rect)";
   return why.str();
+}
+
+/// What the depth input adapter (launch/hardware.launch) makes of a driver's camera_info, into
+/// `out`; "" when the frame may be passed on, else why not. A driver may send with its rectified
+/// image the raw camera's camera_info (kinect2_bridge's sd/camera_info serves sd/image_depth and
+/// sd/image_depth_rect alike, with the IR lens' D): on an input the driver has rectified
+/// (`rectified`), the image follows P (R the identity), so the pipeline gets K from P and D zero.
+/// A non-zero D on an input not declared rectified is a distorted image: refused.
+inline std::string adaptDriverCameraInfo(const CameraInfoFields& in, bool rectified, CameraInfoFields& out)
+{
+  out = in;
+  const bool distorted = std::any_of(in.D.begin(), in.D.end(), [](double v) { return v != 0.0; });
+  if (!distorted)
+    return checkCameraInfo(in);
+  if (!rectified)
+    return "a distorted image (camera_info D " + formatList(in.D) +
+           ") on an input that must be rectified: take the driver's rectified topic (kinect2_bridge: sd/image_depth_rect) "
+           "and declare it rectified";
+  const bool p_given = std::any_of(in.P.begin(), in.P.end(), [](double v) { return v != 0.0; });
+  if (!p_given)
+    return "camera_info of a rectified image gives no P (the rectified image's projection)";
+  if (in.P[1] != 0.0 || in.P[3] != 0.0 || in.P[4] != 0.0 || in.P[7] != 0.0 || in.P[8] != 0.0 || in.P[9] != 0.0 ||
+      in.P[10] != 1.0 || in.P[11] != 0.0)
+    return "camera_info P is not [fx 0 cx 0; 0 fy cy 0; 0 0 1 0] (a stereo pair's second camera?)";
+  out.K = { in.P[0], 0.0, in.P[2], 0.0, in.P[5], in.P[6], 0.0, 0.0, 1.0 };
+  out.D.assign(in.D.size(), 0.0);
+  return checkCameraInfo(out);
 }
 
 /// A joint state: as many positions as names (velocities and efforts: none or as many), names

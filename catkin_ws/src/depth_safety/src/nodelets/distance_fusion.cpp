@@ -88,9 +88,18 @@ private:
     std::string receiver = "/safety_manager";
     const DepthSafetyConfig config = readDepthNodeletConfig(pnh, getName(), config_hash_, [&](cell_model::ConfigReader& r) {
       r.getNonEmpty("telegram_receiver", receiver);
+      // The cameras' frames as their drivers name them (launch/hardware.launch: kinect2_bridge's
+      // <camera>_ir_optical_frame), in the order of `cameras`; <camera>_depth_optical_frame unless given.
+      r.get("optical_frames", optical_frames_);
       r.allow("key_file");
     });
     const FusionConfig& c = config.fusion;
+    if (optical_frames_.empty())
+      for (const auto& camera : c.cameras)
+        optical_frames_.push_back(camera + "_depth_optical_frame");
+    if (optical_frames_.size() != c.cameras.size())
+      fail("parameter ~optical_frames names " + std::to_string(optical_frames_.size()) + " frames for " +
+           std::to_string(c.cameras.size()) + " cameras (~cameras)");
     const double min_rate = config.min_rate_hz_fused, marker_rate = config.marker_rate_hz, max_future = config.max_future_stamp_s,
                  max_back = config.max_stamp_step_back_s;
     fixed_frame_ = config.fixed_frame;
@@ -175,7 +184,7 @@ private:
       return distance_stamps_[camera].check(m.header.stamp.toSec(), ros::Time::now().toSec());
     std::string problem = checkFrame(m.header.frame_id, fixed_frame_);
     if (problem.empty())
-      problem = checkFrame(m.frame_id, name + "_depth_optical_frame");
+      problem = checkFrame(m.frame_id, optical_frames_[camera]);
     if (!problem.empty())
       return problem;
     if (m.source != cell_msgs::CameraDistance::SOURCE_FRAME && m.source != cell_msgs::CameraDistance::SOURCE_JOINT_STATE)
@@ -484,6 +493,7 @@ private:
 
   std::unique_ptr<DistanceFusion> fusion_;
   std::string fixed_frame_;
+  std::vector<std::string> optical_frames_;  // per camera, read-only after onInit
   double display_d_min_m_ = 0.0, display_d_max_m_ = 0.0;  // from safety/state, for the markers
   std::string config_hash_;  // of config/depth_safety.yaml as in force (the same in every nodelet of the pipeline)
   ros::Publisher pub_, markers_pub_;

@@ -119,6 +119,9 @@ private:
       r.getNonEmpty("robot_root_link", root_link);
       r.getNonEmpty("tool_mount_link", mount_link);
       r.get("tools", tools);
+      // The scanners' frames as their drivers stamp them (launch/hardware.launch: <scanner>_scan),
+      // in the order of the zones file's `scanners`; <scanner>_link unless given.
+      r.get("scanner_frames", scanner_frames_);
       r.get("watchdog_rate_hz", watchdog_rate, cell_model::Range::leftOpen(0.0, 1000.0));
       r.get("markers_rate_hz", markers_rate, cell_model::Range::leftOpen(0.0, 100.0));
       r.getNonEmpty("telegram_receiver", receiver);
@@ -199,6 +202,12 @@ private:
       robot_ = std::make_unique<depth_safety::RobotParts>(*model_, model_->subtreeLinks(root_link), tools, mount_link);
       core_ = std::make_unique<ScannerZones>(*model_, *robot_, config, scanners);
       scanner_configs_ = scanners;
+      if (scanner_frames_.empty())
+        for (const auto& s : scanners)
+          scanner_frames_.push_back(s.name + "_link");
+      if (scanner_frames_.size() != scanners.size())
+        throw std::invalid_argument("parameter ~scanner_frames names " + std::to_string(scanner_frames_.size()) + " frames for " +
+                                    std::to_string(scanners.size()) + " scanners (the zones file's scanners)");
     }
     catch (const std::exception& e)
     {
@@ -292,7 +301,7 @@ private:
     guarded(input, [&] {
       const double arrival = steadyNow();
       const ScannerConfig& config = scanner_configs_[index];
-      const std::string frame = config.name + "_link";
+      const std::string& frame = scanner_frames_[index];
       std::string problem = checkScan(config, scanFields(*m));
       if (problem.empty())
         problem = depth_safety::checkFrame(m->header.frame_id, frame);
@@ -478,7 +487,7 @@ private:
     {
       cell_msgs::SensorHealthPtr h(new cell_msgs::SensorHealth);
       h->header = msg->header;
-      h->header.frame_id = core_->config().scanners[i] + "_link";
+      h->header.frame_id = scanner_frames_[i];
       h->sensor = core_->config().scanners[i];
       h->ok = e.health[i].ok;
       h->reasons = e.health[i].reasons;
@@ -634,6 +643,7 @@ private:
   static constexpr const char* kPhase = "safety/phase_telegram";
 
   std::unique_ptr<ScannerZones> core_;
+  std::vector<std::string> scanner_frames_;      // per scanner, read-only after onInit
   std::vector<ScannerConfig> scanner_configs_;  // as the core has them (read-only after onInit)
   std::vector<std::string> tools_;
   std::string config_hash_;  // the zones file and the parameters in force
