@@ -68,5 +68,16 @@ if(CATKIN_ENABLE_TESTING)
   # Benchmark and accuracy report: ./cell env rosrun depth_safety bench_distance
   add_executable(bench_distance src/bench/bench_distance.cpp)
   target_link_libraries(bench_distance depth_safety_core ${cell_sim_LIBRARIES})
-  install(TARGETS bench_robot_filter bench_distance RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+  # The kernels side by side (Google Benchmark): ./cell bench. The PCL KD-tree peer when PCL is
+  # there (./cell bench installs libpcl-dev; the cell itself does not need it).
+  find_package(benchmark REQUIRED)
+  find_package(PCL 1.10 QUIET COMPONENTS common kdtree)
+  add_executable(bench_kernels src/bench/bench_kernels.cpp)
+  target_link_libraries(bench_kernels depth_safety_core ${cell_sim_LIBRARIES} benchmark::benchmark)
+  if(PCL_FOUND)
+    target_compile_definitions(bench_kernels PRIVATE CELL_HAVE_PCL)
+    target_include_directories(bench_kernels SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+    target_link_libraries(bench_kernels ${PCL_LIBRARIES})
+  endif()
+  install(TARGETS bench_robot_filter bench_distance bench_kernels RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 endif()

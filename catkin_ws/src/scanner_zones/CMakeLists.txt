@@ -51,5 +51,9 @@ if(CATKIN_ENABLE_TESTING)
   # Benchmark and accuracy report (not run by the tests): ./cell env rosrun scanner_zones bench_scanner_zones
   add_executable(bench_scanner_zones src/bench/bench_scanner_zones.cpp)
   target_link_libraries(bench_scanner_zones scanner_zones_core ${cell_sim_LIBRARIES})
-  install(TARGETS bench_scanner_zones RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+  # The scanners' kernels (Google Benchmark), beside the depth pipeline's: ./cell bench
+  find_package(benchmark REQUIRED)
+  add_executable(bench_scan_kernels src/bench/bench_scan_kernels.cpp)
+  target_link_libraries(bench_scan_kernels scanner_zones_core ${cell_sim_LIBRARIES} benchmark::benchmark)
+  install(TARGETS bench_scanner_zones bench_scan_kernels RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 endif()

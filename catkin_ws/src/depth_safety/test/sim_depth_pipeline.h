@@ -38,6 +38,17 @@ inline cell_model::JointPositions simAxes(const cell_sim::CellSimulator& sim)
   return q;
 }
 
+/// The joint positions a frame of this step was taken at: every joint as the step's joint states
+/// last said (the doors), the robot's axes exactly at the step's instant.
+inline void updateJoints(cell_model::JointPositions& q, const cell_sim::StepOutputs& step, const cell_sim::CellSimulator& sim)
+{
+  for (const auto& js : step.joint_states)
+    for (std::size_t i = 0; i < js.names.size(); ++i)
+      q[js.names[i]] = js.positions[i];
+  for (const auto& [joint, position] : simAxes(sim))
+    q[joint] = position;
+}
+
 inline DepthIntrinsics intrinsicsOf(const cell_sim::CameraConfig& c)
 {
   DepthIntrinsics k;

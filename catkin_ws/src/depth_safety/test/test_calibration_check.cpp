@@ -74,15 +74,11 @@ Figures run(const cell_sim::Scenario& scenario, const std::string& camera, int e
   while (!sim.finished())
   {
     const auto out = sim.step();
-    for (const auto& js : out.joint_states)
-      for (std::size_t i = 0; i < js.names.size(); ++i)
-        q[js.names[i]] = js.positions[i];
+    depth_safety::testing::updateJoints(q, out, sim);  // the robot exactly at the frame's instant
     for (const auto& frame : out.depth_frames)
     {
-      if (frame.camera != camera || frame_index++ % every != 0 || q.empty())
+      if (frame.camera != camera || frame_index++ % every != 0 || q.size() <= simAxes(sim).size())
         continue;
-      for (const auto& [joint, position] : simAxes(sim))
-        q[joint] = position;  // the robot exactly at the frame's instant
       pipeline.model.renderBackground(pipeline.pinhole, pipeline.pose, q, scenario.robot.tool, exact);
       pipeline.model.render(pipeline.pinhole, pipeline.pose, q, scenario.robot.tool, robot);
       const CalibrationResult r = checkCalibration(frame.image.ptr<std::uint16_t>(), frame.image.step, exact.ptr<float>(),

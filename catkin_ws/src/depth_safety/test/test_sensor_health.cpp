@@ -274,6 +274,32 @@ TEST(InputChecks, DriverCameraInfoOfARectifiedInputUsesPAndNoDistortion)
   }
 }
 
+TEST(InputChecks, TheCameraModelIsPsAndKsWithoutP)
+{
+  struct Pinhole
+  {
+    int width = 0, height = 0;
+    double fx = 0, fy = 0, cx = 0, cy = 0;
+    double near_m = 0.25;  // what the caller set stays
+  };
+  sensor_msgs::CameraInfo m = goodInfo();
+  m.P = { 360.0, 0, 250.0, 0, 0, 361.0, 210.0, 0, 0, 0, 1, 0 };  // the rectified image's projection
+  const Pinhole k = intrinsicsFrom(cameraInfoFields(m), Pinhole());
+  EXPECT_EQ(k.width, 512);
+  EXPECT_EQ(k.height, 424);
+  EXPECT_EQ(k.fx, 360.0);
+  EXPECT_EQ(k.fy, 361.0);
+  EXPECT_EQ(k.cx, 250.0);
+  EXPECT_EQ(k.cy, 210.0);
+  EXPECT_EQ(k.near_m, 0.25);
+  m.P.fill(0.0);  // not given: K
+  const Pinhole from_k = intrinsicsFrom<Pinhole>(cameraInfoFields(m));
+  EXPECT_EQ(from_k.fx, 365.456);
+  EXPECT_EQ(from_k.fy, 365.456);
+  EXPECT_EQ(from_k.cx, 254.878);
+  EXPECT_EQ(from_k.cy, 205.395);
+}
+
 TEST(InputChecks, JointStatesNeedOneFiniteValuePerUniqueName)
 {
   EXPECT_EQ(checkJointState(goodJoints()), "");

@@ -35,6 +35,40 @@ inline ScannerZonesConfig cellConfig()
   return parseScannerZonesConfig(text.str());
 }
 
+/// The cell's scanners as ScannerZones takes them (config/sensors.yaml in the zones file's
+/// order), their poses from the description, and `config` with the scan plane's height.
+struct CellScanners
+{
+  std::vector<ScannerConfig> scanners;
+  std::vector<Eigen::Isometry3d> poses;
+  std::map<std::string, std::size_t> index;
+  ScannerZonesConfig config;
+};
+
+inline CellScanners cellScanners(const cell_sim::SensorsConfig& sensors, const ScannerZonesConfig& config)
+{
+  CellScanners out;
+  out.config = config;
+  const cell_model::LinkPoses fixed = cellModel().linkPoses({}, true);
+  for (const auto& name : config.scanners)
+    for (const auto& s : sensors.scanners)
+      if (s.name == name)
+      {
+        ScannerConfig c;
+        c.name = name;
+        c.angle_min_rad = s.angle_min;
+        c.angle_increment_rad = s.angle_increment;
+        c.beams = s.beams();
+        c.range_min_m = s.range_min_m;
+        c.range_max_m = s.range_max_m;
+        out.index[name] = out.scanners.size();
+        out.scanners.push_back(c);
+        out.poses.push_back(fixed.at(name + "_link"));
+        out.config.reference.plane_height_m = out.poses.back().translation().z();
+      }
+  return out;
+}
+
 /// What one run showed, against the truth.
 struct RunReport
 {
@@ -76,28 +110,13 @@ inline RunReport runScenario(const std::string& scenario_path, double match_radi
   const ScannerZonesConfig config = cellConfig();
   const cell_model::CellModel& model = cellModel();
   const depth_safety::RobotParts robot(model, model.subtreeLinks("track_carriage"), cell_sim::shippedTools(), "tool_mount");
-  std::vector<ScannerConfig> scanners;
-  std::map<std::string, std::size_t> index;
+  const CellScanners cell = cellScanners(sensors, config);
+  const std::vector<ScannerConfig>& scanners = cell.scanners;
+  const std::map<std::string, std::size_t>& index = cell.index;
   std::map<std::string, Eigen::Isometry3d> poses;
-  const cell_model::LinkPoses fixed = model.linkPoses({}, true);
-  ScannerZonesConfig with_plane = config;
-  for (const auto& name : config.scanners)
-    for (const auto& s : sensors.scanners)
-      if (s.name == name)
-      {
-        ScannerConfig c;
-        c.name = name;
-        c.angle_min_rad = s.angle_min;
-        c.angle_increment_rad = s.angle_increment;
-        c.beams = s.beams();
-        c.range_min_m = s.range_min_m;
-        c.range_max_m = s.range_max_m;
-        index[name] = scanners.size();
-        scanners.push_back(c);
-        poses[name] = fixed.at(name + "_link");
-        with_plane.reference.plane_height_m = poses[name].translation().z();
-      }
-  ScannerZones zones(model, robot, with_plane, scanners);
+  for (const auto& [name, i] : index)
+    poses[name] = cell.poses[i];
+  ScannerZones zones(model, robot, cell.config, scanners);
 
   RunReport report;
   cell_model::JointPositions q;

@@ -99,15 +99,16 @@ int main(int argc, char** argv)
     std::vector<std::pair<double, double>> truth;  // stamp, true minimum distance
     std::vector<Estimate> estimates;
     std::vector<RobotPoint> moved;
+    cell_model::JointPositions q;  // robot and doors
     while (!sim.finished())
     {
       const auto out = sim.step();
+      testing::updateJoints(q, out, sim);
       if (out.distance_truth)
         truth.emplace_back(out.distance_truth->stamp_s, out.distance_truth->min_distance_m);
       for (const auto& frame : out.depth_frames)
       {
         CameraState& cam = cameras.at(frame.camera);
-        const auto q = testing::simAxes(sim);
         cam.pipeline->process(frame, q, scenario.robot.tool);
         if (getenv("PERSON_PIXELS") && !frame.labels.empty())
         {

@@ -236,13 +236,7 @@ private:
         return;
       }
       faults_.accept(kFrame);
-      DepthIntrinsics k;
-      k.width = static_cast<int>(info->width);
-      k.height = static_cast<int>(info->height);
-      k.fx = info->K[0];
-      k.fy = info->K[4];
-      k.cx = info->K[2];
-      k.cy = info->K[5];
+      const DepthIntrinsics k = intrinsicsFrom<DepthIntrinsics>(cameraInfoFields(*info));
       if (!fast_ || k.width != intrinsics_.width || k.height != intrinsics_.height || k.fx != intrinsics_.fx ||
           k.fy != intrinsics_.fy || k.cx != intrinsics_.cx || k.cy != intrinsics_.cy)
       {

@@ -318,12 +318,7 @@ private:
       info_problem_ = problem;
       if (problem.empty())
       {
-        intrinsics_.width = static_cast<int>(info->width);
-        intrinsics_.height = static_cast<int>(info->height);
-        intrinsics_.fx = info->K[0];  // as RobotRender renders with
-        intrinsics_.fy = info->K[4];
-        intrinsics_.cx = info->K[2];
-        intrinsics_.cy = info->K[5];
+        intrinsics_ = intrinsicsFrom<DepthIntrinsics>(cameraInfoFields(*info));  // as RobotRender renders with
       }
       if (!problem.empty())
         reject(kInfo, problem, false);

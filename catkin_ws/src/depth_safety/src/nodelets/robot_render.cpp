@@ -432,8 +432,10 @@ private:
       }
       RenderInputs inputs;
       inputs.stamp = image->header.stamp;
-      inputs.camera = depth_render::PinholeCamera{ static_cast<int>(info->width), static_cast<int>(info->height), info->K[0],
-                                                   info->K[4], info->K[2], info->K[5], 0.2, 12.0 };
+      depth_render::PinholeCamera camera;
+      camera.near_m = 0.2;
+      camera.far_m = 12.0;
+      inputs.camera = intrinsicsFrom(cameraInfoFields(*info), camera);
       inputs.pose = tf2::transformToEigen(tf_->lookupTransform(root_frame_, image->header.frame_id, image->header.stamp));
       {
         // The joint positions of the frame are those of the newest joint state at or before its

@@ -198,12 +198,7 @@ class GestureTrackerNodelet : public nodelet::Nodelet
       faults_.accept(kInfo);
       if (tracker_)
         return;
-      camera_model_.width = static_cast<int>(m->width);
-      camera_model_.height = static_cast<int>(m->height);
-      camera_model_.fx = m->K[0];
-      camera_model_.fy = m->K[4];
-      camera_model_.cx = m->K[2];
-      camera_model_.cy = m->K[5];
+      camera_model_ = depth_safety::intrinsicsFrom(depth_safety::cameraInfoFields(*m), camera_model_);
       have_info_ = true;
     });
   }
