@@ -21,6 +21,7 @@
   <arg name="safety_config" default="$(find cell_description)/config/safety_manager.yaml" doc="rules and watchdogs of the safety manager"/>
   <arg name="gestures" default="false" doc="gesture tracking on the outer cameras and the gesture commands to the safety manager (launch/include/gesture_tracking.launch); off by default: the outer cameras' rendering then shares the 2 cores"/>
   <arg name="gesture_config" default="$(find cell_description)/config/gesture_tracking.yaml" doc="tracking and gesture parameters"/>
+  <arg name="sim_static_background" default="true" doc="render each camera's static cell once and only the moving parts' region against it (the same frames, about half the cost per frame); false renders every frame whole"/>
   <arg name="sim_nice" default="10" doc="nice value of the simulator's threads (0-19): 10 lets the pipeline it feeds go first (latency measurements), but a starved simulator is a cell whose sensors all stall"/>
   <arg name="fault_file" default="" doc="add the faults of this file (config/faults/) to the scenario's"/>
   <arg name="status" default="true" doc="print a one-line status of the cell every second (scripts/cell_status.py)"/>
@@ -59,6 +60,7 @@
     <param name="exit_at_end" value="$(arg exit_at_end)"/>
     <param name="fault_file" value="$(arg fault_file)"/>
     <param name="nice" value="$(arg sim_nice)"/>
+    <param name="static_background" value="$(arg sim_static_background)"/>
     <param name="key_file" value="$(arg key_file)"/>
     <!-- Without the safety manager the robot would never get a valid speed telegram and stand
          still: component runs say so explicitly. -->

@@ -133,6 +133,16 @@ struct CellSimulator::CameraRuntime
   std::optional<DepthFrame> last_frame;
   depth_render::RenderOutput render;
   cv::Mat noisy;
+  /// The static cell as this camera sees it, and what it was rendered from.
+  struct StaticLayer
+  {
+    bool valid = false;
+    depth_render::RenderOutput image;
+    Eigen::Isometry3d camera_pose = Eigen::Isometry3d::Identity();
+    std::vector<std::size_t> shapes;          ///< render_shapes_ indices
+    std::vector<Eigen::Matrix4d> shape_poses;  ///< their poses in the cell
+  } static_layer;
+  depth_render::RenderOutput moving;  ///< the moving parts' region
 
   void scheduleNext()
   {
@@ -148,6 +158,7 @@ struct CellSimulator::PersonRuntime
   std::unique_ptr<PersonTimeline> timeline;
   std::size_t world_index = 0;
   std::vector<depth_render::MeshId> meshes;  ///< per shape
+  std::vector<Eigen::AlignedBox3f> bounds;   ///< per shape, in its own frame
   std::optional<double> start_s;  ///< when the actions' clock started (start_when_open)
 };
 
@@ -248,7 +259,8 @@ CellSimulator::CellSimulator(const cell_model::CellModel& model, const SensorsCo
   {
     const bool robot = std::find(robot_links_.begin(), robot_links_.end(), shape.link) != robot_links_.end() ||
                        shape.link == mounted_tool_;
-    render_shapes_.push_back({ shape.link, renderer_->addMesh(shape.mesh), shape.origin, robot ? kLabelRobot : kLabelCell });
+    render_shapes_.push_back(
+        { shape.link, renderer_->addMesh(shape.mesh), shape.origin, robot ? kLabelRobot : kLabelCell, shape.mesh.bounds() });
   }
 
   // Cameras.
@@ -326,7 +338,10 @@ CellSimulator::CellSimulator(const cell_model::CellModel& model, const SensorsCo
     p->timeline = std::make_unique<PersonTimeline>(spec, *p->person);
     p->world_index = world_->addPerson(spec.name, p->person->shapes());
     for (const auto& shape : p->person->shapes())
+    {
       p->meshes.push_back(renderer_->addMesh(shape.mesh));
+      p->bounds.push_back(shape.mesh.bounds());
+    }
     people_.push_back(std::move(p));
   }
   instants_.resize(people_.size());
@@ -831,20 +846,46 @@ GroundTruthSample CellSimulator::groundTruth(bool with_skeletons) const
   return g;
 }
 
+namespace
+{
+
+/// The pixels where a box (in its own frame, placed by optical_T_box) can show: the bounds of its
+/// corners' projections and a pixel more; the whole image when it reaches behind the near plane,
+/// nothing when it lies wholly before it or beyond the far one.
+cv::Rect projectedBounds(const depth_render::PinholeCamera& c, const Eigen::Isometry3d& optical_T_box,
+                         const Eigen::AlignedBox3f& box)
+{
+  const cv::Rect whole(0, 0, c.width, c.height);
+  if (box.isEmpty())
+    return cv::Rect();
+  double u_min = std::numeric_limits<double>::infinity(), u_max = -u_min, v_min = u_min, v_max = -u_min;
+  int in_front = 0, beyond = 0;
+  for (int i = 0; i < 8; ++i)
+  {
+    const Eigen::Vector3d p = optical_T_box * box.corner(static_cast<Eigen::AlignedBox3f::CornerType>(i)).cast<double>();
+    if (p.z() > c.far_m)
+      ++beyond;
+    if (p.z() <= c.near_m)
+      continue;
+    ++in_front;
+    u_min = std::min(u_min, c.fx * p.x() / p.z() + c.cx);
+    u_max = std::max(u_max, c.fx * p.x() / p.z() + c.cx);
+    v_min = std::min(v_min, c.fy * p.y() / p.z() + c.cy);
+    v_max = std::max(v_max, c.fy * p.y() / p.z() + c.cy);
+  }
+  if (in_front == 0 || beyond == 8)
+    return cv::Rect();
+  if (in_front < 8)
+    return whole;  // crosses the near plane: its projection is unbounded
+  const auto lo = [](double x) { return static_cast<int>(std::max(-1e6, std::floor(x))) - 1; };
+  const auto hi = [](double x) { return static_cast<int>(std::min(1e6, std::ceil(x))) + 2; };
+  return cv::Rect(cv::Point(lo(u_min), lo(v_min)), cv::Point(hi(u_max), hi(v_max))) & whole;
+}
+
+}  // namespace
+
 DepthFrame CellSimulator::renderCamera(CameraRuntime& camera)
 {
-  std::vector<depth_render::Instance> instances;
-  instances.reserve(render_shapes_.size() + 64);
-  for (const auto& shape : render_shapes_)
-    instances.push_back({ shape.mesh, poses_.at(shape.link) * shape.origin, shape.label });
-  for (std::size_t i = 0; i < people_.size(); ++i)
-  {
-    if (!instants_[i].present)
-      continue;
-    for (const auto& part : placed_[i])  // placed once per scene update, shared with the world
-      instances.push_back({ people_[i]->meshes[part.shape], part.world_T_part,
-                            static_cast<std::uint16_t>(kLabelFirstPerson + i) });
-  }
   Eigen::Isometry3d pose = camera.calibrated_pose;
   const FaultSpec* drift = nullptr;
   if (faultActive(FaultSpec::Type::CameraDrift, camera.config.name, &drift))
@@ -859,10 +900,111 @@ DepthFrame CellSimulator::renderCamera(CameraRuntime& camera)
   pinhole.cy = in.cy;
   pinhole.near_m = 0.2;
   pinhole.far_m = 8.0;
+
+  // The static cell (fixtures, walls, doors, parked tools) and the moving parts (the robot, its
+  // tool, people), each with the bounds of its mesh.
+  std::vector<depth_render::Instance> static_instances, moving_instances;
+  std::vector<Eigen::AlignedBox3f> moving_bounds;
+  std::vector<std::size_t> static_shapes;
+  std::vector<Eigen::Matrix4d> static_poses;
+  static_instances.reserve(render_shapes_.size());
+  moving_instances.reserve(render_shapes_.size() + 64);
+  for (std::size_t k = 0; k < render_shapes_.size(); ++k)
+  {
+    const RenderShape& shape = render_shapes_[k];
+    const depth_render::Instance instance{ shape.mesh, poses_.at(shape.link) * shape.origin, shape.label };
+    if (shape.label == kLabelCell)
+    {
+      static_instances.push_back(instance);
+      static_shapes.push_back(k);
+      static_poses.push_back(instance.world_T_mesh.matrix());
+    }
+    else
+    {
+      moving_instances.push_back(instance);
+      moving_bounds.push_back(shape.bounds);
+    }
+  }
+  for (std::size_t i = 0; i < people_.size(); ++i)
+  {
+    if (!instants_[i].present)
+      continue;
+    for (const auto& part : placed_[i])  // placed once per scene update, shared with the world
+    {
+      moving_instances.push_back({ people_[i]->meshes[part.shape], part.world_T_part,
+                                   static_cast<std::uint16_t>(kLabelFirstPerson + i) });
+      moving_bounds.push_back(people_[i]->bounds[part.shape]);
+    }
+  }
+
   const double t0 = wallThreadSafeNow();
-  renderer_->render(pinhole, pose, instances, camera.render);
+  cv::Rect changed;  // where the frame differs from the static cell
+  if (!options_.static_background)
+  {
+    std::vector<depth_render::Instance> all = static_instances;
+    all.insert(all.end(), moving_instances.begin(), moving_instances.end());
+    renderer_->render(pinhole, pose, all, camera.render);
+    changed = cv::Rect(0, 0, in.width, in.height);
+  }
+  else
+  {
+    auto& layer = camera.static_layer;
+    if (!layer.valid || layer.camera_pose.matrix() != pose.matrix() || layer.shapes != static_shapes ||
+        layer.shape_poses != static_poses)
+    {
+      renderer_->render(pinhole, pose, static_instances, layer.image);
+      camera.noise->setBackground(layer.image.depth);
+      layer.valid = true;
+      layer.camera_pose = pose;
+      layer.shapes = std::move(static_shapes);
+      layer.shape_poses = std::move(static_poses);
+      ++profile_.static_renders;
+    }
+    const Eigen::Isometry3d optical_T_world = pose.inverse();
+    cv::Rect region;
+    for (std::size_t k = 0; k < moving_instances.size(); ++k)
+      region |= projectedBounds(pinhole, optical_T_world * moving_instances[k].world_T_mesh, moving_bounds[k]);
+    // The labels only for the ground truth: the noise needs the depth alone.
+    const bool labels = ground_truth_images_;
+    layer.image.depth.copyTo(camera.render.depth);
+    if (labels)
+      layer.image.labels.copyTo(camera.render.labels);
+    else
+      camera.render.labels.release();
+    if (!region.empty())
+    {
+      renderer_->renderRegion(pinhole, pose, moving_instances, region, camera.moving, labels);
+      profile_.moving_pixels += region.area();
+      // The nearer surface wins; on a tie the static one (a whole render draws in its own order).
+      int u_lo = in.width, u_hi = -1, v_lo = in.height, v_hi = -1;
+      for (int r = 0; r < region.height; ++r)
+      {
+        const float* md = camera.moving.depth.ptr<float>(r);
+        const std::uint16_t* ml = labels ? camera.moving.labels.ptr<std::uint16_t>(r) : nullptr;
+        float* d = camera.render.depth.ptr<float>(region.y + r) + region.x;
+        std::uint16_t* l = labels ? camera.render.labels.ptr<std::uint16_t>(region.y + r) + region.x : nullptr;
+        for (int c = 0; c < region.width; ++c)
+        {
+          if (!(md[c] > 0.0f) || (d[c] > 0.0f && !(md[c] < d[c])))
+            continue;
+          d[c] = md[c];
+          if (l)
+            l[c] = ml[c];
+          u_lo = std::min(u_lo, c);
+          u_hi = std::max(u_hi, c);
+          v_lo = std::min(v_lo, r);
+          v_hi = std::max(v_hi, r);
+        }
+      }
+      if (u_hi >= 0)
+        changed = cv::Rect(region.x + u_lo, region.y + v_lo, u_hi - u_lo + 1, v_hi - v_lo + 1);
+    }
+  }
   const double t1 = wallThreadSafeNow();
-  camera.noise->apply(camera.render.depth, camera.noisy);
+  if (options_.static_background)
+    camera.noise->apply(camera.render.depth, camera.noisy, changed);
+  else
+    camera.noise->apply(camera.render.depth, camera.noisy);
   profile_.render_s += t1 - t0;
   profile_.noise_s += wallThreadSafeNow() - t1;
   ++profile_.renders;

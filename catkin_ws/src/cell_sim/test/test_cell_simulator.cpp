@@ -260,6 +260,61 @@ people:
   EXPECT_GT(compared, 90u) << "the distance truth comes at 100 Hz";
 }
 
+TEST(CellSimulator, TheStaticCellRenderedOnceGivesTheSameFramesAsAWholeRenderOfEach)
+{
+  // The robot moving, a person walking into the view, a sliding door opening (the static cell
+  // changes while it moves) and a camera drifting (its pose changes): the frames of the cached
+  // static cell with the moving parts rendered against it equal whole renders, pixel for pixel
+  // (ideal depth, labels, and the noisy image draw for draw), but where two surfaces lie at
+  // exactly the same depth.
+  const std::string extra = R"(
+people:
+  - name: op
+    start: {xy: [-2.2, 0.6]}
+    actions: [{at: 0.1, walk: {to: [[-1.0, 0.45]], speed_mps: 1.2}}]
+door_actions:
+  - {at: 0.2, door: sliding_door_left, open: true}
+faults:
+  - {at: 0.9, type: camera_drift, camera: kinect_inner_left, xyz: [0.02, 0.0, 0.0], rpy: [0.0, 0.0, 0.01]}
+)";
+  CellSimulatorOptions whole_options;
+  whole_options.static_background = false;
+  CellSimulator cached(cell(), sensors(), scenario(extra, 1.2)), whole(cell(), sensors(), scenario(extra, 1.2), whole_options);
+  std::size_t frames = 0, differing = 0, ties = 0, person_pixels = 0, robot_pixels = 0;
+  while (!cached.finished())
+  {
+    const StepOutputs a = cached.step(), b = whole.step();
+    ASSERT_EQ(a.time_s, b.time_s);
+    ASSERT_EQ(a.depth_frames.size(), b.depth_frames.size());
+    for (std::size_t f = 0; f < a.depth_frames.size(); ++f)
+    {
+      const DepthFrame &fa = a.depth_frames[f], &fb = b.depth_frames[f];
+      ++frames;
+      const cv::Mat label_differs = fa.labels != fb.labels;
+      differing += static_cast<std::size_t>(cv::countNonZero(label_differs | (fa.ideal_m != fb.ideal_m)));
+      ties += static_cast<std::size_t>(cv::countNonZero(label_differs & (fa.ideal_m == fb.ideal_m)));
+      person_pixels += static_cast<std::size_t>(cv::countNonZero(fb.labels == kLabelFirstPerson));
+      robot_pixels += static_cast<std::size_t>(cv::countNonZero(fb.labels == kLabelRobot));
+      if (cv::countNonZero(label_differs) == 0)
+        EXPECT_EQ(cv::countNonZero(fa.image != fb.image), 0) << fa.camera << " at " << fa.stamp_s;
+    }
+  }
+  EXPECT_EQ(frames, 4u * 36u);
+  EXPECT_EQ(differing, ties) << "only surfaces at equal depth may differ";
+  EXPECT_LT(ties, frames * 10) << "a handful of pixels per frame at most";
+  EXPECT_GT(person_pixels, 10000u);
+  EXPECT_GT(robot_pixels, 100000u);
+  EXPECT_GE(cached.profile().static_renders, 4u + 2u);  // each camera once, the door, the drift
+
+  // With the doors still and no drift, each camera renders its static cell once.
+  CellSimulator still(cell(), sensors(), scenario("", 0.5));
+  std::size_t still_frames = 0;
+  while (!still.finished())
+    still_frames += still.step().depth_frames.size();
+  EXPECT_EQ(still_frames, 4u * 15u);
+  EXPECT_EQ(still.profile().static_renders, 4u);
+}
+
 TEST(CellSimulator, FaultsDoWhatTheySay)
 {
   const std::string faults = R"(

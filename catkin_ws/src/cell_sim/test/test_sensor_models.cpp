@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <limits>
+#include <memory>
 
 #include "cell_sim/sensor_models.h"
 
@@ -34,6 +35,25 @@ TEST(FastRandom, NormalSamplesHaveUnitSpreadAndAreRepeatable)
   EXPECT_TRUE(differs);
   EXPECT_NEAR(sum / n, 0.0, 0.01);
   EXPECT_NEAR(std::sqrt(sum2 / n), 1.0, 0.01);
+}
+
+TEST(KinectModel, TheSameSeedGivesTheSameFramesWhereverTheModelsAndTheirInputsLie)
+{
+  // Two models of one seed, their intrinsics and configurations in different places (the heap,
+  // the stack): the same frames. (A compiler once seeded the stream with an address.)
+  const auto heap_intrinsics = std::make_unique<CameraIntrinsics>(kKinect);
+  const auto heap_config = std::make_unique<DepthNoiseConfig>();
+  const CameraIntrinsics stack_intrinsics = kKinect;
+  const DepthNoiseConfig stack_config;
+  auto a = std::make_unique<DepthNoiseModel>(*heap_config, *heap_intrinsics, 9);
+  DepthNoiseModel b(stack_config, stack_intrinsics, 9), c(stack_config, stack_intrinsics, 10);
+  cv::Mat scene = plane(2.0f), oa, ob, oc;
+  scene(cv::Rect(100, 100, 50, 50)).setTo(3.0f);
+  a->apply(scene, oa);
+  b.apply(scene, ob);
+  c.apply(scene, oc);
+  EXPECT_EQ(cv::countNonZero(oa != ob), 0);
+  EXPECT_GT(cv::countNonZero(oa != oc), 100000) << "another seed, other noise";
 }
 
 TEST(KinectModel, AxialSigmaIsTheFankhauserModel)
@@ -135,6 +155,60 @@ TEST(KinectModel, OutOfRangeFlyingPixelsAndGrazingSurfacesAreInvalid)
   DepthNoiseModel g(no_lateral, kKinect, 3);
   g.apply(grazing, out);
   EXPECT_EQ(out.at<float>(212, 254), 0.0f) << "85 deg incidence is beyond 80 deg";
+}
+
+namespace
+{
+
+/// A static scene: a wall at 3.5 m, a floor rising towards the camera in the lower third, and a
+/// table top at 2.2 m: discontinuities, slopes and out-of-range parts.
+cv::Mat staticScene()
+{
+  cv::Mat scene = plane(3.5f);
+  for (int v = 280; v < 424; ++v)
+    scene.row(v).setTo(3.5f - 0.01f * (v - 280));
+  scene(cv::Rect(300, 230, 150, 40)).setTo(2.2f);
+  scene(cv::Rect(0, 0, 60, 424)).setTo(0.0f);  // nothing there (beyond the far plane)
+  return scene;
+}
+
+/// The scene with a moving part: a slanted box whose depth ramps from 1.8 to 2.4 m across it.
+cv::Mat withMovingPart(const cv::Mat& scene, const cv::Rect& part)
+{
+  cv::Mat frame = scene.clone();
+  for (int v = part.y; v < part.y + part.height; ++v)
+    for (int u = part.x; u < part.x + part.width; ++u)
+      frame.at<float>(v, u) = 1.8f + 0.6f * static_cast<float>(u - part.x) / static_cast<float>(part.width);
+  return frame;
+}
+
+}  // namespace
+
+TEST(KinectModel, WithABackgroundTheOutputIsTheSameDrawForDraw)
+{
+  const cv::Mat scene = staticScene();
+  DepthNoiseModel plain(DepthNoiseConfig(), kKinect, 11), cached(DepthNoiseConfig(), kKinect, 11);
+  EXPECT_FALSE(cached.hasBackground());
+  cached.setBackground(scene);
+  EXPECT_TRUE(cached.hasBackground());
+  // The part far from every edge, across the table's edge, touching the image border, the scene
+  // alone (nothing changed), and the part again: the random streams must stay in step throughout.
+  const std::vector<cv::Rect> parts{ cv::Rect(120, 60, 80, 70),  cv::Rect(280, 210, 90, 90), cv::Rect(440, 350, 72, 74),
+                                     cv::Rect(),                 cv::Rect(50, 100, 40, 200),  cv::Rect(121, 61, 80, 70) };
+  std::size_t valid = 0;
+  for (const cv::Rect& part : parts)
+  {
+    const cv::Mat frame = part.empty() ? scene : withMovingPart(scene, part);
+    cv::Mat expected, out;
+    plain.apply(frame, expected);
+    cached.apply(frame, out, part);
+    ASSERT_EQ(out.size(), expected.size());
+    EXPECT_EQ(cv::countNonZero(out != expected), 0) << "part " << part;
+    valid += static_cast<std::size_t>(cv::countNonZero(expected));
+  }
+  EXPECT_GT(valid, parts.size() * 100000) << "most pixels are valid: the comparison covers the noise";
+  // A background of another size is refused.
+  EXPECT_THROW(cached.setBackground(cv::Mat(100, 100, CV_32FC1, cv::Scalar(2.0f))), std::invalid_argument);
 }
 
 TEST(KinectModel, BlindingInvalidatesTheGivenFraction)

@@ -138,8 +138,32 @@ public:
       if (instance.label == 0)
         throw RenderError("depth_render: render: label 0 is reserved for 'no surface'");
     gl_thread_.call([&] {
-      draw(camera, world_T_optical, instances);
-      readBack(camera, out, with_labels);
+      draw(camera, world_T_optical, instances, cv::Rect(0, 0, camera.width, camera.height));
+      readBack(camera, cv::Rect(0, 0, camera.width, camera.height), out, with_labels);
+    });
+  }
+
+  void renderRegion(const PinholeCamera& camera, const Eigen::Isometry3d& world_T_optical,
+                    const std::vector<Instance>& instances, const cv::Rect& region, RenderOutput& out,
+                    bool with_labels)
+  {
+    checkCamera(camera, options_);
+    for (const Instance& instance : instances)
+      if (instance.label == 0)
+        throw RenderError("depth_render: render: label 0 is reserved for 'no surface'");
+    const cv::Rect clipped = region & cv::Rect(0, 0, camera.width, camera.height);
+    if (clipped.empty())
+    {
+      for (const Instance& instance : instances)  // the same refusals as a render that draws
+        if (instance.mesh < 0 || static_cast<std::size_t>(instance.mesh) >= meshCount())
+          throw RenderError("depth_render: render: unknown mesh id " + std::to_string(instance.mesh));
+      out.depth.release();
+      out.labels.release();
+      return;
+    }
+    gl_thread_.call([&] {
+      draw(camera, world_T_optical, instances, clipped);
+      readBack(camera, clipped, out, with_labels);
     });
   }
 
@@ -245,8 +269,19 @@ private:
     return static_cast<MeshId>(mesh_lists_.size() - 1);
   }
 
+  /// GL's window rectangle of an image region: window y counts from the bottom row.
+  static void windowRect(const PinholeCamera& camera, const cv::Rect& region, GLint& x, GLint& y, GLsizei& w, GLsizei& h)
+  {
+    x = region.x;
+    y = camera.height - (region.y + region.height);
+    w = region.width;
+    h = region.height;
+  }
+
+  /// Draws into `region` (inside the image) only: the scissor limits the clear and the
+  /// rasterisation; llvmpipe skips the bins outside it.
   void draw(const PinholeCamera& camera, const Eigen::Isometry3d& world_T_optical,
-            const std::vector<Instance>& instances)
+            const std::vector<Instance>& instances, const cv::Rect& region)
   {
     for (const Instance& instance : instances)
       if (instance.mesh < 0 || static_cast<std::size_t>(instance.mesh) >= mesh_lists_.size())
@@ -254,6 +289,17 @@ private:
 
     bindFramebuffer(camera.width, camera.height);
     glViewport(0, 0, camera.width, camera.height);
+    const bool whole = region.x == 0 && region.y == 0 && region.width == camera.width && region.height == camera.height;
+    if (whole)
+      glDisable(GL_SCISSOR_TEST);
+    else
+    {
+      GLint x, y;
+      GLsizei w, h;
+      windowRect(camera, region, x, y, w, h);
+      glScissor(x, y, w, h);
+      glEnable(GL_SCISSOR_TEST);
+    }
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
 
     glMatrixMode(GL_PROJECTION);
@@ -270,20 +316,26 @@ private:
     }
   }
 
-  void readBack(const PinholeCamera& camera, RenderOutput& out, bool with_labels)
+  /// Reads `region` (inside the image) back into region-sized images.
+  void readBack(const PinholeCamera& camera, const cv::Rect& region, RenderOutput& out, bool with_labels)
   {
-    const int width = camera.width, height = camera.height;
+    GLint x0, y0;
+    GLsizei width, height;
+    windowRect(camera, region, x0, y0, width, height);
     const std::size_t pixels = static_cast<std::size_t>(width) * height;
     window_depth_readback_.resize(pixels);
-    glReadPixels(0, 0, width, height, GL_DEPTH_COMPONENT, GL_UNSIGNED_INT, window_depth_readback_.data());
+    glReadPixels(x0, y0, width, height, GL_DEPTH_COMPONENT, GL_UNSIGNED_INT, window_depth_readback_.data());
+    // Window depth d in [0, 1] (GL_UNSIGNED_INT scales it to 0..2^32-1) inverts the third row of
+    // clipFromOptical: Z = f n / (f - d (f - n)).
+    const double n = camera.near_m, f = camera.far_m;
+    const double fn = f * n;
+    const double range_per_step = (f - n) / static_cast<double>(std::numeric_limits<GLuint>::max());
+    out.depth.create(height, width, CV_32FC1);
     if (!with_labels)
     {
       // Depth only (the virtual robot image): the cleared depth, 1.0, is "no surface".
       throwOnGlError("reading the depth back");
       out.labels.release();
-      out.depth.create(height, width, CV_32FC1);
-      const double n = camera.near_m, f = camera.far_m;
-      const double range_per_step = (f - n) / static_cast<double>(std::numeric_limits<GLuint>::max());
       for (int gl_row = 0; gl_row < height; ++gl_row)
       {
         const GLuint* window_depth = &window_depth_readback_[static_cast<std::size_t>(gl_row) * width];
@@ -291,21 +343,15 @@ private:
         for (int u = 0; u < width; ++u)
           depth[u] = window_depth[u] == std::numeric_limits<GLuint>::max()
                          ? 0.f
-                         : static_cast<float>(f * n / (f - window_depth[u] * range_per_step));
+                         : static_cast<float>(fn / (f - window_depth[u] * range_per_step));
       }
       return;
     }
     rgba_readback_.resize(4 * pixels);
-    glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, rgba_readback_.data());
+    glReadPixels(x0, y0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, rgba_readback_.data());
     throwOnGlError("reading the image back");
 
-    out.depth.create(height, width, CV_32FC1);
     out.labels.create(height, width, CV_16UC1);
-    // Window depth d in [0, 1] (GL_UNSIGNED_INT scales it to 0..2^32-1) inverts the third row of
-    // clipFromOptical: Z = f n / (f - d (f - n)).
-    const double n = camera.near_m, f = camera.far_m;
-    const double fn = f * n;
-    const double range_per_step = (f - n) / static_cast<double>(std::numeric_limits<GLuint>::max());
     for (int gl_row = 0; gl_row < height; ++gl_row)
     {
       const int row = height - 1 - gl_row;  // GL row 0 is the bottom one
@@ -354,6 +400,13 @@ std::size_t DepthRenderer::meshCount() const
 }
 
 bool DepthRenderer::setThreadNice(int nice) { return impl_->setThreadNice(nice); }
+
+void DepthRenderer::renderRegion(const PinholeCamera& camera, const Eigen::Isometry3d& world_T_optical,
+                                 const std::vector<Instance>& instances, const cv::Rect& region, RenderOutput& out,
+                                 bool with_labels)
+{
+  impl_->renderRegion(camera, world_T_optical, instances, region, out, with_labels);
+}
 
 void DepthRenderer::render(const PinholeCamera& camera, const Eigen::Isometry3d& world_T_optical,
                            const std::vector<Instance>& instances, RenderOutput& out, bool with_labels)

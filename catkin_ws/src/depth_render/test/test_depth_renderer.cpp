@@ -450,3 +450,47 @@ TEST(DepthRenderer, DepthOnlyRenderEqualsTheDepthOfAFullRender)
   EXPECT_EQ(cv::norm(full.depth, depth_only.depth, cv::NORM_INF), 0.0);
   EXPECT_GT(cv::countNonZero(depth_only.depth), 1000);
 }
+
+TEST(DepthRenderer, RegionRenderEqualsThatPartOfAWholeImageRender)
+{
+  depth_render::DepthRenderer renderer;
+  const depth_render::MeshId box = renderer.addMesh(cell_model::makeBox(Eigen::Vector3f(0.5f, 0.4f, 0.3f)));
+  const depth_render::MeshId wall = renderer.addMesh(square(3.f));
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.translation() = Eigen::Vector3d(0.1, -0.05, 2.0);
+  pose.linear() = Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 1, 0).normalized()).toRotationMatrix();
+  const std::vector<Instance> scene{ { box, pose, 7 }, { wall, ::pose({ 0, 0, 3.5 }), 9 } };
+  const depth_render::PinholeCamera camera{ 512, 424, 365.456, 365.456, 254.878, 205.395, 0.2, 8.0 };
+  RenderOutput whole;
+  renderer.render(camera, Eigen::Isometry3d::Identity(), scene, whole);
+  // Regions across the box's silhouette, at the image's corners, and one reaching out of it.
+  for (const cv::Rect region : { cv::Rect(200, 150, 97, 61), cv::Rect(0, 0, 40, 30), cv::Rect(470, 380, 42, 44),
+                                 cv::Rect(480, 400, 100, 100) })
+  {
+    const cv::Rect inside = region & cv::Rect(0, 0, camera.width, camera.height);
+    for (const bool with_labels : { true, false })
+    {
+      RenderOutput part;
+      renderer.renderRegion(camera, Eigen::Isometry3d::Identity(), scene, region, part, with_labels);
+      ASSERT_EQ(part.depth.size(), inside.size());
+      EXPECT_EQ(cv::norm(part.depth, whole.depth(inside), cv::NORM_INF), 0.0) << region;
+      if (with_labels)
+        EXPECT_EQ(cv::countNonZero(part.labels != whole.labels(inside)), 0) << region;
+      else
+        EXPECT_TRUE(part.labels.empty());
+    }
+  }
+  RenderOutput part;
+  renderer.renderRegion(camera, Eigen::Isometry3d::Identity(), scene, cv::Rect(200, 150, 97, 61), part);
+  EXPECT_GT(cv::countNonZero(part.labels == 7), 500);  // the box's edge crosses it
+  EXPECT_GT(cv::countNonZero(part.labels == 9), 500);
+  // Outside the image: nothing, no error; an unknown mesh is refused all the same.
+  renderer.renderRegion(camera, Eigen::Isometry3d::Identity(), scene, cv::Rect(600, 0, 10, 10), part);
+  EXPECT_TRUE(part.depth.empty());
+  EXPECT_THROW(renderer.renderRegion(camera, Eigen::Isometry3d::Identity(), { { 99, pose, 7 } }, cv::Rect(600, 0, 10, 10), part),
+               RenderError);
+  // A whole-image render after a region one is whole again (the scissor is off).
+  RenderOutput again;
+  renderer.render(camera, Eigen::Isometry3d::Identity(), scene, again);
+  EXPECT_EQ(cv::norm(again.depth, whole.depth, cv::NORM_INF), 0.0);
+}

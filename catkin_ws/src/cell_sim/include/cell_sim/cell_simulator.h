@@ -137,6 +137,8 @@ struct SimulatorProfile
 {
   double render_s = 0, noise_s = 0, scan_s = 0, distance_s = 0, scene_s = 0;
   std::size_t renders = 0, scans = 0, distances = 0, scene_updates = 0;
+  std::size_t static_renders = 0;  ///< renders of a camera's static cell (its first frame, a door, a drift)
+  double moving_pixels = 0;        ///< pixels of the moving parts' regions, summed over the renders
 };
 
 /// The robot program as the controller runs it (the session executor's view of the robot).
@@ -173,6 +175,11 @@ struct CellSimulatorOptions
   /// messages, the door PLC's door joints at door_joint_rate_hz (false: one message of both).
   bool split_joint_states = false;
   double door_joint_rate_hz = 10.0;
+  /// Render each camera's static cell once (again when a door, a parked tool or the camera's
+  /// pose changes) and only the moving parts' region (robot, mounted tool, people) against it;
+  /// the noise model then reuses the static pixels. The frames are the same as with a whole
+  /// render of every frame (false), up to surfaces at exactly equal depth.
+  bool static_background = true;
 };
 
 class CellSimulator
@@ -345,6 +352,7 @@ private:
     depth_render::MeshId mesh = 0;
     Eigen::Isometry3d origin = Eigen::Isometry3d::Identity();  ///< in its link
     std::uint16_t label = kLabelCell;
+    Eigen::AlignedBox3f bounds;  ///< of the mesh, in its own frame
   };
   std::vector<RenderShape> render_shapes_;
   std::size_t next_door_action_ = 0;

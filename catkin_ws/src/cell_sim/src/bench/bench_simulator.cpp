@@ -2,11 +2,13 @@
 // its parts, on this machine. Usage:
 //   bench_simulator [SCENARIO] [SIM_SECONDS]   (default: config/scenarios/default.yaml, 20 s)
 // Prints: simulated seconds per wall second and per CPU second when run as fast as possible,
-// and per-part times (ms per call).
+// and per-part times (ms per call), with every frame rendered whole and with the static cell
+// rendered once per camera, in one run, and the ratio.
 #include <chrono>
 #include <cstdio>
 #include <ctime>
 #include <string>
+#include <vector>
 
 #include "cell_model/resource_path.h"
 #include "cell_sim/cell_simulator.h"
@@ -71,30 +73,57 @@ int main(int argc, char** argv)
                 measure(100, { M::Run, 1.0, 0.0 }, { M::EmergencyStop, 1.0, 0.0 }, 0.0));
   }
 
-  CellSimulatorOptions options;
-  options.robot_without_safety = true;  // no safety manager here: the robot follows its program
-  CellSimulator sim(model, sensors, scenario, options);
-  std::size_t frames = 0, scans = 0, joint_states = 0;
-  const double wall0 = wallSeconds(), cpu0 = cpuSeconds();
-  while (!sim.finished())
+  // Twice in one run, as the nodelet runs it when nobody takes the ground-truth images: every
+  // frame rendered whole with the whole noise model ("whole"), then the static cell rendered once
+  // per camera with the moving parts' region against it ("static cell"). The frames are the same.
+  struct Run
   {
-    const StepOutputs out = sim.step();
-    frames += out.depth_frames.size();
-    scans += out.scans.size();
-    joint_states += out.joint_states.size();
+    double wall = 0, cpu = 0, per_frame_ms = 0;
+  };
+  std::vector<Run> runs;
+  for (const bool static_background : { false, true })
+  {
+    CellSimulatorOptions options;
+    options.robot_without_safety = true;  // no safety manager here: the robot follows its program
+    options.static_background = static_background;
+    CellSimulator sim(model, sensors, scenario, options);
+    sim.setGroundTruthImages(false);
+    std::size_t frames = 0, scans = 0, joint_states = 0;
+    const double wall0 = wallSeconds(), cpu0 = cpuSeconds();
+    while (!sim.finished())
+    {
+      const StepOutputs out = sim.step();
+      frames += out.depth_frames.size();
+      scans += out.scans.size();
+      joint_states += out.joint_states.size();
+    }
+    const double wall = wallSeconds() - wall0, cpu = cpuSeconds() - cpu0;
+    const char* name = static_background ? "static cell" : "whole";
+    if (!static_background)
+    {
+      std::printf("bench_simulator: scenario '%s', %.1f simulated s, %zu cameras, %zu scanners, %zu people\n",
+                  scenario.name.c_str(), sim.time(), sensors.cameras.size(), sensors.scanners.size(), scenario.people.size());
+      std::printf("  outputs: %zu depth frames (%.1f Hz), %zu scans (%.1f Hz), %zu joint states (%.1f Hz)\n", frames,
+                  frames / sim.time(), scans, scans / sim.time(), joint_states, joint_states / sim.time());
+    }
+    std::printf("  [%s] as fast as possible: %.2f s wall, %.2f s CPU -> real-time factor %.2f, %.2f simulated s per CPU s\n",
+                name, wall, cpu, sim.time() / wall, sim.time() / cpu);
+    std::printf("  [%s] CPU needed at real time: %.0f %% of one core\n", name, 100.0 * cpu / sim.time());
+    const auto& p = sim.profile();
+    const auto per = [](double seconds, std::size_t calls) { return seconds * 1e3 / static_cast<double>(std::max<std::size_t>(1, calls)); };
+    std::printf("  [%s] per call (ms): render %.2f, depth noise %.2f, scan %.2f, ground-truth distance %.3f, scene update %.3f\n",
+                name, per(p.render_s, p.renders), per(p.noise_s, p.renders), per(p.scan_s, p.scans),
+                per(p.distance_s, p.distances), per(p.scene_s, p.scene_updates));
+    if (static_background)
+      std::printf("  [%s] static cell renders: %zu (of %zu frames); moving parts' regions: %.0f %% of the frames' pixels\n",
+                  name, p.static_renders, p.renders,
+                  p.renders ? 100.0 * p.moving_pixels /
+                                  (static_cast<double>(p.renders) * sensors.cameras.front().intrinsics.width *
+                                   sensors.cameras.front().intrinsics.height)
+                            : 0.0);
+    runs.push_back({ wall, cpu, per(p.render_s + p.noise_s, p.renders) });
   }
-  const double wall = wallSeconds() - wall0, cpu = cpuSeconds() - cpu0;
-  std::printf("bench_simulator: scenario '%s', %.1f simulated s, %zu cameras, %zu scanners, %zu people\n",
-              scenario.name.c_str(), sim.time(), sensors.cameras.size(), sensors.scanners.size(), scenario.people.size());
-  std::printf("  outputs: %zu depth frames (%.1f Hz), %zu scans (%.1f Hz), %zu joint states (%.1f Hz)\n", frames,
-              frames / sim.time(), scans, scans / sim.time(), joint_states, joint_states / sim.time());
-  std::printf("  as fast as possible: %.2f s wall, %.2f s CPU -> real-time factor %.2f, %.2f simulated s per CPU s\n",
-              wall, cpu, sim.time() / wall, sim.time() / cpu);
-  std::printf("  CPU needed at real time: %.0f %% of one core\n", 100.0 * cpu / sim.time());
-  const auto& p = sim.profile();
-  std::printf("  per call (ms): render %.2f, depth noise %.2f, scan %.2f, ground-truth distance %.3f, scene update %.3f\n",
-              p.render_s * 1e3 / std::max<std::size_t>(1, p.renders), p.noise_s * 1e3 / std::max<std::size_t>(1, p.renders),
-              p.scan_s * 1e3 / std::max<std::size_t>(1, p.scans), p.distance_s * 1e3 / std::max<std::size_t>(1, p.distances),
-              p.scene_s * 1e3 / std::max<std::size_t>(1, p.scene_updates));
+  std::printf("  per camera frame (render + noise): %.2f ms -> %.2f ms, %.2fx faster; the whole simulator %.2fx (CPU)\n",
+              runs[0].per_frame_ms, runs[1].per_frame_ms, runs[0].per_frame_ms / runs[1].per_frame_ms, runs[0].cpu / runs[1].cpu);
   return 0;
 }

@@ -210,7 +210,7 @@ private:
           pnh, getName(),
           { "scenario_file", "sensors_file", "nice", "realtime", "lockstep", "lockstep_timeout_s", "exit_at_end",
             "robot_without_safety", "split_joint_states", "layout", "camera_stamp_offset_s", "door_joint_rate_hz", "clock_start_s", "status_period_s", "lockstep_ack_topics", "fault_file", "speed_senders",
-            "telegram_max_age_s", "program_senders", "thresholds_file", "qa_model_file", "key_file" });
+            "telegram_max_age_s", "program_senders", "thresholds_file", "qa_model_file", "key_file", "static_background" });
     }
     catch (const std::invalid_argument& e)
     {
@@ -238,6 +238,9 @@ private:
     robot_without_safety_ = boolParam(pnh, "robot_without_safety", false);
     // A real cell's layout: the robot driver and the door PLC publish joint states separately.
     split_joint_states_ = boolParam(pnh, "split_joint_states", false);
+    // Render each camera's static cell once and the moving parts against it (the same frames);
+    // false renders every frame whole, as a reference for the cost.
+    static_background_ = boolParam(pnh, "static_background", true);
     // A real cell's stock drivers' layout (launch/hardware.launch takes it): kinect2_bridge's
     // topics and frames with a stamp offset, sick_safetyscanners' topic and frame, the robot
     // driver's and the door PLC's joint states on topics of their own, the PLC's cell I/O.
@@ -282,6 +285,7 @@ private:
       CellSimulatorOptions options;
       options.robot_without_safety = robot_without_safety_;
       options.split_joint_states = split_joint_states_;
+      options.static_background = static_background_;
       options.door_joint_rate_hz = door_joint_rate_hz_;
       sim_ = std::make_unique<CellSimulator>(model, loadSensorsConfig(sensors_file), std::move(scenario), options);
     }
@@ -991,8 +995,12 @@ private:
   void simulate()
   {
     using Clock = std::chrono::steady_clock;
-    // Behind real time by more than this, the simulated clock slips instead of catching up.
-    constexpr auto kMaxLag = std::chrono::milliseconds(5);
+    // Behind real time by more than this, the simulated clock slips instead of catching up. Up to
+    // it, a late step is caught up: a thread at nice 10 on two busy cores often wakes 5-20 ms
+    // late, and slipping every time cost a quarter of real time (real-time factor 0.75 with a
+    // 5 ms bound, 0.91 with 40 ms, the whole cell on 2 cores). 40 ms is at most two frames of
+    // a camera or scans of a scanner sent closer together, well within the subscribers' queues.
+    constexpr auto kMaxLag = std::chrono::milliseconds(40);
     // The simulator stands in for the world, which costs a real cell's computer nothing: it gives
     // way to the pipeline it feeds (same process, so per thread: this one and its render thread).
     if (nice_ > 0)
@@ -1482,6 +1490,7 @@ private:
   int nice_ = 10;
   std::atomic<bool> running_{ false };
   bool realtime_ = true, lockstep_ = false, exit_at_end_ = true, robot_without_safety_ = false, split_joint_states_ = false;
+  bool static_background_ = true;
   double door_joint_rate_hz_ = 10.0;
   double lockstep_timeout_s_ = 10.0, clock_start_s_ = 1000.0, status_period_s_ = 1.0;
 

@@ -113,6 +113,16 @@ public:
   void render(const PinholeCamera& camera, const Eigen::Isometry3d& world_T_optical,
               const std::vector<Instance>& instances, RenderOutput& out, bool with_labels = true);
 
+  /// render() restricted to the pixels of `region` (camera pixel coordinates, row 0 at the top;
+  /// clipped to the image): only what falls inside it is cleared, rasterised and read back, so a
+  /// small region costs little. `out` is region-sized, its pixel (0, 0) being camera pixel
+  /// (region.x, region.y); every pixel it has equals the same pixel of a whole-image render().
+  /// An empty region (or one outside the image) renders nothing and leaves `out` empty. Throws as
+  /// render().
+  void renderRegion(const PinholeCamera& camera, const Eigen::Isometry3d& world_T_optical,
+                    const std::vector<Instance>& instances, const cv::Rect& region, RenderOutput& out,
+                    bool with_labels = true);
+
 private:
   class Impl;
   std::unique_ptr<Impl> impl_;
