@@ -6,7 +6,7 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 add_compile_options(-Wall -Wextra)
 
 find_package(catkin REQUIRED COMPONENTS cell_model cell_msgs cell_process depth_render geometry_msgs human_model nodelet pluginlib roscpp safety_channel
-  rosgraph_msgs sensor_msgs std_msgs std_srvs tf2_ros topic_tools visualization_msgs)
+  rosbag_storage rosgraph_msgs sensor_msgs std_msgs std_srvs tf2_ros topic_tools visualization_msgs)
 find_package(yaml-cpp REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc)
 find_package(PkgConfig REQUIRED)
@@ -15,7 +15,7 @@ pkg_check_modules(BULLET REQUIRED bullet)
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES cell_sim_core
-  CATKIN_DEPENDS cell_model cell_msgs depth_render geometry_msgs human_model nodelet pluginlib roscpp safety_channel rosgraph_msgs
+  CATKIN_DEPENDS cell_model cell_msgs depth_render geometry_msgs human_model nodelet pluginlib roscpp safety_channel rosbag_storage rosgraph_msgs
     sensor_msgs std_msgs std_srvs tf2_ros topic_tools visualization_msgs
 )
 
@@ -39,7 +39,7 @@ add_executable(bench_simulator src/bench/bench_simulator.cpp)
 target_link_libraries(bench_simulator cell_sim_core)
 
 # Thin nodelet layer
-add_library(cell_sim_nodelets src/nodelets/simulator.cpp)
+add_library(cell_sim_nodelets src/nodelets/simulator.cpp src/nodelets/frame_player.cpp)
 target_link_libraries(cell_sim_nodelets cell_sim_core ${catkin_LIBRARIES} yaml-cpp)
 add_dependencies(cell_sim_nodelets ${catkin_EXPORTED_TARGETS})
 
@@ -51,7 +51,7 @@ install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_
 install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
-  foreach(t test_robot_controller test_sensor_models test_scenario test_cell_simulator test_program_interface)
+  foreach(t test_robot_controller test_sensor_models test_scenario test_cell_simulator test_program_interface test_stamp_order)
     catkin_add_gtest(${t} test/${t}.cpp)
     target_link_libraries(${t} cell_sim_core gtest_main)
   endforeach()

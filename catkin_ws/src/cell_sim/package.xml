@@ -21,6 +21,7 @@
   <depend>safety_channel</depend>
   <depend>nodelet</depend>
   <depend>pluginlib</depend>
+  <depend>rosbag_storage</depend>
   <depend>rosgraph_msgs</depend>
   <depend>sensor_msgs</depend>
   <depend>std_msgs</depend>

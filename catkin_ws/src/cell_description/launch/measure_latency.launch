@@ -3,18 +3,24 @@
        frame's arrival to the first fused distance that uses it (both inner cameras at 30 Hz,
        joint states at 200 Hz, in real time). The frames come from the simulator in the same
        process (default), or, with bag:=, from a recording played by rosbag in place of the
-       cameras, so that the simulator's rendering does not share the CPU. Prints the figures at
-       the end: ./cell env roslaunch cell_description measure_latency.launch [bag:=/abs/run.bag] -->
+       cameras, so that the simulator's rendering does not share the CPU: by default
+       cell_sim/FramePlayer in the manager (player:=inprocess), or rosbag play (player:=rosbag).
+       Prints the figures at the end:
+         ./cell env roslaunch cell_description measure_latency.launch [bag:=/abs/run.bag] [player:=rosbag] -->
   <arg name="scenario" default="$(find cell_description)/config/scenarios/fig16_approach.yaml" doc="scenario to run (without bag)"/>
   <arg name="bag" default="" doc="play this bag (recorded with cell.launch record:=) instead of running the simulator"/>
   <arg name="depth_config" default="$(find cell_description)/config/depth_safety.yaml" doc="parameters of the depth pipeline"/>
   <arg name="output_file" default="" doc="also write the figures to this YAML file"/>
+  <arg name="player" default="inprocess" doc="with bag: inprocess (cell_sim/FramePlayer in the manager, no copy) or rosbag (rosbag play)"/>
+  <arg name="frame_delay_s" default="0.0" doc="(player:=inprocess) the frames come this long after their stamps (s); 0: each frame with the joint states of its instant; 0.025: as late as kinect2_bridge stamps them in the drivers' layout (camera_stamp_offset_s)"/>
   <include if="$(eval bag == '')" file="$(find cell_description)/launch/cell.launch">
     <arg name="scenario" value="$(arg scenario)"/>
     <arg name="depth_config" value="$(arg depth_config)"/>
   </include>
   <include unless="$(eval bag == '')" file="$(find cell_description)/launch/replay.launch">
     <arg name="bag" value="$(arg bag)"/>
+    <arg name="player" value="$(arg player)"/>
+    <arg name="frame_delay_s" value="$(arg frame_delay_s)"/>
     <arg name="depth_config" value="$(arg depth_config)"/>
   </include>
   <node pkg="nodelet" type="nodelet" name="latency_probe" args="load depth_safety/LatencyProbe cell_manager" output="screen">

@@ -5,6 +5,9 @@
        The launch ends when the bag has been played. -->
   <arg name="bag" default="" doc="bag file to play (absolute path; required)"/>
   <arg name="rate" default="1.0" doc="playback rate (1: as recorded)"/>
+  <arg name="player" default="rosbag" doc="rosbag: rosbag play in a process of its own, by the bag's order; inprocess: cell_sim/FramePlayer in the manager, by the stamps' order, the frames passed without a copy (as a cell computer whose cameras cost nothing)"/>
+  <arg name="order_window_s" default="0.3" doc="(player:=inprocess) how far a stamp may lie behind its place in the bag (s)"/>
+  <arg name="frame_delay_s" default="0.0" doc="(player:=inprocess) the depth frames and camera infos come this long after their stamps (s), as a camera's frame reaches the computer after its exposure"/>
   <arg name="start_delay_s" default="4.0" doc="wall seconds between advertising and playing, for the pipeline to start"/>
   <arg name="manager" default="cell_manager" doc="name of the nodelet manager"/>
   <arg name="depth_config" default="$(find cell_description)/config/depth_safety.yaml" doc="parameters of the depth pipeline"/>
@@ -80,7 +83,16 @@
   <node if="$(arg status)" pkg="cell_description" type="cell_status.py" name="cell_status" output="screen"/>
   <!-- What the recorded run made of its inputs is played under /recorded/, beside what this
        replay makes of them. -->
-  <node pkg="rosbag" type="play" name="play" output="screen" required="true"
+  <node if="$(eval player == 'inprocess')" pkg="nodelet" type="nodelet" name="frame_player"
+        args="load cell_sim/FramePlayer $(arg manager)" output="screen" required="true">
+    <param name="bag" value="$(arg bag)"/>
+    <param name="rate" value="$(arg rate)"/>
+    <param name="start_delay_s" value="$(arg start_delay_s)"/>
+    <param name="order_window_s" value="$(arg order_window_s)"/>
+    <param name="frame_delay_s" value="$(arg frame_delay_s)"/>
+    <rosparam param="recorded_topics">[/kinect_inner_left/distance, /kinect_inner_right/distance, /depth_safety/distance, /scanner_zones/state, /safety/state, /safety/speed_command, /safety/events, /safety/phase]</rosparam>
+  </node>
+  <node if="$(eval player == 'rosbag')" pkg="rosbag" type="play" name="play" output="screen" required="true"
         args="--clock --quiet -d $(arg start_delay_s) -r $(arg rate) $(arg bag)">
     <remap from="/kinect_inner_left/distance" to="/recorded/kinect_inner_left/distance"/>
     <remap from="/kinect_inner_right/distance" to="/recorded/kinect_inner_right/distance"/>

@@ -995,12 +995,11 @@ private:
   void simulate()
   {
     using Clock = std::chrono::steady_clock;
-    // Behind real time by more than this, the simulated clock slips instead of catching up. Up to
-    // it, a late step is caught up: a thread at nice 10 on two busy cores often wakes 5-20 ms
-    // late, and slipping every time cost a quarter of real time (real-time factor 0.75 with a
-    // 5 ms bound, 0.91 with 40 ms, the whole cell on 2 cores). 40 ms is at most two frames of
-    // a camera or scans of a scanner sent closer together, well within the subscribers' queues.
-    constexpr auto kMaxLag = std::chrono::milliseconds(40);
+    // Behind real time by more than this, the simulated clock slips instead of catching up. A
+    // wider bound was tried: 40 ms raised ./cell run's real-time factor from 0.75 to 0.91, but
+    // the bursts it sent after a stall put a camera's frames 0.1 s behind the joint states under
+    // the tests' load (fig. 18 ended in an emergency stop for a camera-side fault).
+    constexpr auto kMaxLag = std::chrono::milliseconds(5);
     // The simulator stands in for the world, which costs a real cell's computer nothing: it gives
     // way to the pipeline it feeds (same process, so per thread: this one and its render thread).
     if (nice_ > 0)

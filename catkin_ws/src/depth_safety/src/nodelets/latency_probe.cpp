@@ -152,26 +152,43 @@ private:
     }
   }
 
+  /// Median, p95, p99 and max of `values` (ms), nearest rank.
+  struct Figures
+  {
+    std::size_t n = 0;
+    double median = 0, p95 = 0, p99 = 0, max = 0;
+  };
+  static Figures figures(std::vector<double> v)
+  {
+    Figures f;
+    if (v.empty())
+      return f;
+    std::sort(v.begin(), v.end());
+    const auto q = [&](double p) { return v[std::min(v.size() - 1, static_cast<std::size_t>(p * (v.size() - 1) + 0.5))]; };
+    f.n = v.size();
+    f.median = q(0.5);
+    f.p95 = q(0.95);
+    f.p99 = q(0.99);
+    f.max = v.back();
+    return f;
+  }
+
   void report(bool final)
   {
     if (latencies_ms_.empty())
       return;
-    std::vector<double> v = latencies_ms_;
-    std::sort(v.begin(), v.end());
-    auto q = [&](double p) { return v[std::min(v.size() - 1, static_cast<std::size_t>(p * (v.size() - 1) + 0.5))]; };
+    const Figures total = figures(latencies_ms_);
     char line[256];
     std::snprintf(line, sizeof(line), "frame arrival -> fused distance: %zu frames, median %.2f ms, p95 %.2f ms, p99 %.2f ms, max %.2f ms",
-                  v.size(), q(0.5), q(0.95), q(0.99), v.back());
+                  total.n, total.median, total.p95, total.p99, total.max);
     std::string breakdown;
-    for (auto& [stage, values] : stages_ms_)
+    for (const auto& [stage, values] : stages_ms_)
     {
-      std::vector<double> w = values;
-      std::sort(w.begin(), w.end());
-      char b[128];
-      std::snprintf(b, sizeof(b), "; %s median %.2f p99 %.2f", stage.c_str(), w[w.size() / 2], w[std::min(w.size() - 1, w.size() * 99 / 100)]);
+      const Figures f = figures(values);
+      char b[160];
+      std::snprintf(b, sizeof(b), "; %s median %.2f p95 %.2f p99 %.2f max %.2f", stage.c_str(), f.median, f.p95, f.p99, f.max);
       breakdown += b;
     }
-    std::snprintf(line + std::strlen(line), sizeof(line) - std::strlen(line), "%s", "");
     if (final)
       std::fprintf(stderr, "latency_probe: %s (stages after arrival%s)\n", line, breakdown.c_str());
     else
@@ -179,8 +196,14 @@ private:
     if (final && !output_file_.empty())
     {
       std::ofstream out(output_file_);
-      out << "frames: " << v.size() << "\nmedian_ms: " << q(0.5) << "\np95_ms: " << q(0.95) << "\np99_ms: " << q(0.99)
-          << "\nmax_ms: " << v.back() << "\n";
+      out << "frames: " << total.n << "\nmedian_ms: " << total.median << "\np95_ms: " << total.p95 << "\np99_ms: " << total.p99
+          << "\nmax_ms: " << total.max << "\nstages:\n";
+      for (const auto& [stage, values] : stages_ms_)
+      {
+        const Figures f = figures(values);
+        out << "  " << stage << ": {frames: " << f.n << ", median_ms: " << f.median << ", p95_ms: " << f.p95
+            << ", p99_ms: " << f.p99 << ", max_ms: " << f.max << "}\n";
+      }
     }
   }
 
