@@ -17,6 +17,7 @@ add_message_files(FILES
   ProcessStep.msg
   ProgramWaypoint.msg
   QaMeasurement.msg
+  RenderInfo.msg
   RobotProgramCommand.msg
   RobotProgramStatus.msg
   RobotStatus.msg

@@ -25,7 +25,7 @@ catkin_package(
 include_directories(include ${core_include_dirs} ${OpenCV_INCLUDE_DIRS})
 
 # ROS-free core
-add_library(depth_safety_core src/calibration_check.cpp src/config.cpp src/depth_distance.cpp src/distance_fusion.cpp src/joint_history.cpp src/robot_depth_model.cpp
+add_library(depth_safety_core src/camera_pipeline.cpp src/calibration_check.cpp src/config.cpp src/depth_distance.cpp src/distance_fusion.cpp src/joint_history.cpp src/robot_depth_model.cpp
   src/sensor_health.cpp)
 # OpenMP's simd pragmas only (no runtime): the inner distance loop is a min-reduction.
 target_compile_options(depth_safety_core PRIVATE -fopenmp-simd)
@@ -33,7 +33,7 @@ target_link_libraries(depth_safety_core ${cell_model_LIBRARIES} ${depth_render_L
 
 # Thin nodelet layer
 add_library(depth_safety_nodelets src/nodelets/robot_render.cpp src/nodelets/robot_filter.cpp src/nodelets/distance.cpp
-  src/nodelets/distance_fusion.cpp src/nodelets/latency_probe.cpp src/nodelets/depth_input.cpp)
+  src/nodelets/camera_pipeline_nodelet.cpp src/nodelets/distance_fusion.cpp src/nodelets/latency_probe.cpp src/nodelets/depth_input.cpp)
 target_link_libraries(depth_safety_nodelets depth_safety_core ${core_libraries})
 add_dependencies(depth_safety_nodelets ${catkin_EXPORTED_TARGETS})
 
@@ -52,6 +52,14 @@ if(CATKIN_ENABLE_TESTING)
 
   catkin_add_gtest(test_calibration_check test/test_calibration_check.cpp)
   target_link_libraries(test_calibration_check depth_safety_core ${cell_sim_LIBRARIES} gtest_main)
+
+  catkin_add_gtest(test_camera_pipeline test/test_camera_pipeline.cpp)
+  target_link_libraries(test_camera_pipeline depth_safety_core ${cell_sim_LIBRARIES} gtest_main)
+  target_compile_definitions(test_camera_pipeline PRIVATE CONFIG_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../../../config")
+
+  catkin_add_gtest(test_render_info test/test_render_info.cpp)
+  target_link_libraries(test_render_info depth_safety_core gtest_main)
+  add_dependencies(test_render_info ${catkin_EXPORTED_TARGETS})
 
   catkin_add_gtest(test_depth_distance test/test_depth_distance.cpp)
   target_link_libraries(test_depth_distance depth_safety_core gtest_main)

@@ -8,6 +8,9 @@
   <class name="depth_safety/Distance" type="depth_safety::Distance" base_class_type="nodelet::Nodelet">
     <description>Robot-obstacle distance in depth space (eqs. 6-9) for one camera, per frame and per joint state.</description>
   </class>
+  <class name="depth_safety/CameraPipeline" type="depth_safety::CameraPipelineNodelet" base_class_type="nodelet::Nodelet">
+    <description>RobotRender, RobotFilter and Distance of one camera in one nodelet: a frame goes from the render to the distance in one callback (the same topics, parameters and checks).</description>
+  </class>
   <class name="depth_safety/DistanceFusion" type="depth_safety::DistanceFusionNodelet" base_class_type="nodelet::Nodelet">
     <description>Minimum distance over the working cameras, eq. 10 scaling, ISO/TS 15066 S_p, discontinuity check, markers.</description>
   </class>

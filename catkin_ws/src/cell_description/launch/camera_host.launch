@@ -15,6 +15,7 @@
   <arg name="manager" default="camera_host_manager" doc="this host's nodelet manager"/>
   <arg name="host_ip" default="$(optenv ROS_IP 127.0.0.2)" doc="the address this host's nodes advertise and listen on (ROS_IP)"/>
   <arg name="config" default="$(find cell_description)/config/depth_safety.yaml" doc="pipeline parameters (the cell's own file: the same configuration hash)"/>
+  <arg name="camera_pipeline" default="$(optenv CELL_CAMERA_PIPELINE combined)" doc="(default: $CELL_CAMERA_PIPELINE, else combined) split: RobotRender, RobotFilter and Distance per camera as three nodelets; combined: one depth_safety/CameraPipeline nodelet per camera (the same topics)"/>
 
   <node pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen" required="true">
     <param name="num_worker_threads" value="2"/>
@@ -27,6 +28,7 @@
     <env name="MALLOC_TRIM_THRESHOLD_" value="268435456"/>
   </node>
   <include file="$(find cell_description)/launch/include/robot_filter.launch">
+    <arg name="camera_pipeline" value="$(arg camera_pipeline)"/>
     <arg name="camera" value="$(arg camera)"/>
     <arg name="manager" value="$(arg manager)"/>
     <arg name="config" value="$(arg config)"/>

@@ -15,6 +15,7 @@
   <arg name="remote_camera" default="" doc="an inner camera whose pipeline runs on a second host (launch/camera_host.launch), not in this manager: kinect_inner_left or kinect_inner_right"/>
   <arg name="distance" default="$(arg filtering)" doc="distance per inner camera (eqs. 6-9) and their fusion (eq. 10); needs filtering"/>
   <arg name="depth_config" default="$(find cell_description)/config/depth_safety.yaml" doc="parameters of the depth pipeline"/>
+  <arg name="camera_pipeline" default="$(optenv CELL_CAMERA_PIPELINE combined)" doc="(default: $CELL_CAMERA_PIPELINE, else combined) split: RobotRender, RobotFilter and Distance per camera as three nodelets; combined: one depth_safety/CameraPipeline nodelet per camera (the same topics)"/>
   <arg name="scanners" default="true" doc="the laser scanners' zones, persons and health (launch/include/scanner_zones.launch)"/>
   <arg name="scanner_config" default="$(find cell_description)/config/scanner_zones.yaml" doc="zones and detection parameters of the scanners"/>
   <arg name="safety" default="$(eval arg('distance') and arg('scanners'))" doc="the safety manager (launch/include/safety_manager.launch): the robot then follows its speed commands; needs distance and scanners (on with both)"/>
@@ -94,6 +95,7 @@
 
   <!-- Everything that runs on the simulator's sensors, as on a real cell's (launch/hardware.launch). -->
   <include file="$(find cell_description)/launch/include/stack.launch">
+    <arg name="camera_pipeline" value="$(arg camera_pipeline)"/>
     <arg name="manager" value="$(arg manager)"/>
     <arg name="process" value="$(arg process)"/>
     <arg name="strategy" value="$(arg strategy)"/>

@@ -11,6 +11,7 @@
   <arg name="start_delay_s" default="4.0" doc="wall seconds between advertising and playing, for the pipeline to start"/>
   <arg name="manager" default="cell_manager" doc="name of the nodelet manager"/>
   <arg name="depth_config" default="$(find cell_description)/config/depth_safety.yaml" doc="parameters of the depth pipeline"/>
+  <arg name="camera_pipeline" default="$(optenv CELL_CAMERA_PIPELINE combined)" doc="(default: $CELL_CAMERA_PIPELINE, else combined) split: RobotRender, RobotFilter and Distance per camera as three nodelets; combined: one depth_safety/CameraPipeline nodelet per camera (the same topics)"/>
   <arg name="distance" default="true" doc="distance per inner camera and their fusion"/>
   <arg name="scanners" default="true" doc="the laser scanners' zones, persons and health"/>
   <arg name="scanner_config" default="$(find cell_description)/config/scanner_zones.yaml" doc="zones and detection parameters"/>
@@ -32,6 +33,7 @@
     <arg name="manager" value="$(arg manager)"/>
   </include>
   <include file="$(find cell_description)/launch/include/depth_pipeline.launch">
+    <arg name="camera_pipeline" value="$(arg camera_pipeline)"/>
     <arg name="manager" value="$(arg manager)"/>
     <arg name="config" value="$(arg depth_config)"/>
     <arg name="distance" value="$(arg distance)"/>
@@ -56,6 +58,8 @@
   <rosparam unless="$(eval float(watchdog_s) == 0)" subst_value="true">
     kinect_inner_left_robot_filter: {max_age_s: $(arg watchdog_s)}
     kinect_inner_right_robot_filter: {max_age_s: $(arg watchdog_s)}
+    kinect_inner_left_pipeline: {max_age_s: $(arg watchdog_s)}
+    kinect_inner_right_pipeline: {max_age_s: $(arg watchdog_s)}
     distance_fusion: {max_sample_age_s: $(arg watchdog_s), max_health_age_s: $(arg watchdog_s)}
     scanner_zones: {watchdog_override_s: $(arg watchdog_s)}
     safety_manager:
@@ -68,7 +72,8 @@
   <!-- A bag holds the messages in the order the recorder received them, not in the order of
        their stamps: a depth frame, rendered and sent later than the joint states of its instant,
        and one scanner's scans can come up to a few frames behind. The data-time checks of that
-       order are widened to order_tolerance_s (the Distance nodelets and the fusion both get both
+       order are widened to order_tolerance_s (the Distance nodelets, or with camera_pipeline:=combined the
+       CameraPipeline nodelets, and the fusion all get both
        keys: each checks that a distance may step back at least as far as a frame may lag). The
        bag's /clock (rosbag play, 100 Hz) can reach the safety manager after the data it times: a
        distance "in the future" by a stalled clock message is that order too (a replay once saw
@@ -76,6 +81,8 @@
   <rosparam unless="$(eval float(order_tolerance_s) == 0)" subst_value="true">
     kinect_inner_left_distance: {max_frame_age_s: $(arg order_tolerance_s), max_stamp_step_back_s: $(arg step_back_s)}
     kinect_inner_right_distance: {max_frame_age_s: $(arg order_tolerance_s), max_stamp_step_back_s: $(arg step_back_s)}
+    kinect_inner_left_pipeline: {max_frame_age_s: $(arg order_tolerance_s), max_stamp_step_back_s: $(arg step_back_s)}
+    kinect_inner_right_pipeline: {max_frame_age_s: $(arg order_tolerance_s), max_stamp_step_back_s: $(arg step_back_s)}
     scanner_zones: {max_scan_skew_override_s: $(arg order_tolerance_s)}
     distance_fusion: {max_frame_age_s: $(arg order_tolerance_s), max_stamp_step_back_s: $(arg step_back_s)}
     safety_manager: {max_stamp_step_back_s: $(arg step_back_s), max_future_stamp_s: $(arg order_tolerance_s)}

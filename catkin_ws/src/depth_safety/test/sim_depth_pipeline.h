@@ -1,6 +1,5 @@
-// Test and benchmark helper: the inner-camera depth pipeline of the nodelets (robot and
-// background render, eq. 5 filter, obstacles, robot points) run on the simulator's frames in one
-// thread, with the same core functions the nodelets call.
+// Test and benchmark helper: one camera's depth pipeline (depth_safety::CameraPipeline, what the
+// nodelets wrap) run on the simulator's frames in one thread.
 #pragma once
 
 #include <memory>
@@ -9,6 +8,7 @@
 
 #include "cell_sim/cell_simulator.h"
 #include "cell_sim/shipped_cell.h"
+#include "depth_safety/camera_pipeline.h"
 #include "depth_safety/depth_distance.h"
 #include "depth_safety/robot_depth_model.h"
 #include "depth_safety/robot_filter.h"
@@ -49,61 +49,62 @@ inline void updateJoints(cell_model::JointPositions& q, const cell_sim::StepOutp
     q[joint] = position;
 }
 
-inline DepthIntrinsics intrinsicsOf(const cell_sim::CameraConfig& c)
+inline DepthIntrinsics intrinsicsOf(const cell_sim::CameraConfig& c) { return withPinholeOf<DepthIntrinsics>(c.intrinsics); }
+
+/// The depth pipeline's defaults with the shipped cell's tools.
+inline DepthSafetyConfig shippedDepthConfig()
 {
-  DepthIntrinsics k;
-  k.width = c.intrinsics.width;
-  k.height = c.intrinsics.height;
-  k.fx = c.intrinsics.fx;
-  k.fy = c.intrinsics.fy;
-  k.cx = c.intrinsics.cx;
-  k.cy = c.intrinsics.cy;
-  return k;
+  DepthSafetyConfig config;
+  config.tools = toolLinks();
+  return config;
 }
 
+/// One camera's depth_safety::CameraPipeline on the simulator's frames, each rendered at the
+/// exact joint positions of its instant (the simulator knows them), with its results kept.
 class SimCameraPipeline
 {
 public:
-  SimCameraPipeline(const cell_sim::CameraConfig& camera, const Eigen::Isometry3d& calibrated_pose)
-    : intrinsics(intrinsicsOf(camera)), pose(calibrated_pose),
-      model(cellModel(), cellModel().subtreeLinks("track_carriage"), toolLinks(), "tool_mount", PaddingConfig(),
-            camera.intrinsics.width, camera.intrinsics.height)
+  SimCameraPipeline(const cell_sim::CameraConfig& camera, const Eigen::Isometry3d& calibrated_pose,
+                    const DepthSafetyConfig& config = shippedDepthConfig())
+    : intrinsics(intrinsicsOf(camera)), pose(calibrated_pose), filter(config.filter), obstacle_config(config.obstacles),
+      pipeline(cellModel(), config, camera.intrinsics.width, camera.intrinsics.height), model(pipeline.render().model())
   {
-    pinhole = { camera.intrinsics.width, camera.intrinsics.height, camera.intrinsics.fx, camera.intrinsics.fy,
-                camera.intrinsics.cx, camera.intrinsics.cy, 0.2, 12.0 };
+    pinhole = withPinholeOf<depth_render::PinholeCamera>(camera.intrinsics);
   }
 
   /// The frame's obstacles and the robot points at `q` (the pose the frame was taken at).
   void process(const cell_sim::DepthFrame& frame, const cell_model::JointPositions& q, const std::string& tool)
   {
-    model.render(pinhole, pose, q, tool, robot_depth, &robot_labels);
-    if (background.empty() || tool != background_tool)  // static: the doors do not move in these scenarios
-    {
-      cv::Mat exact;
-      model.renderBackground(pinhole, pose, q, tool, exact);
-      nearestWithin(exact, filter.lateral_margin_px, background);
-      background_tool = tool;
-    }
-    nearestWithin(robot_depth, filter.lateral_margin_px, robot_nearest);
-    filtered.create(frame.image.size(), frame.image.type());
-    stats = filterRobot<std::uint16_t>(frame.image.ptr<std::uint16_t>(), frame.image.step, robot_nearest.ptr<float>(),
-                                       robot_nearest.step, frame.image.cols, frame.image.rows, filter, filtered.ptr<std::uint16_t>(),
-                                       filtered.step, background.ptr<float>(), background.step);
-    obstacles = obstaclesFromFiltered<std::uint16_t>(filtered.ptr<std::uint16_t>(), filtered.step, filtered.cols, filtered.rows,
-                                                     obstacle_config, &obstacle_stats);
-    robot = robotPointsFromImage(robot_depth, robot_labels);
+    RenderInputs inputs;
+    inputs.stamp_s = frame.stamp_s;
+    inputs.camera = intrinsics;
+    inputs.pose.root_T_optical = inputs.pose.fixed_T_optical = pose;
+    inputs.q = q;
+    inputs.tool = tool;
+    CameraPipeline::FrameOutputs out = pipeline.onFrame(depthViewOf(frame.image), inputs);
+    robot_depth = out.rendered.robot;
+    robot_labels = out.rendered.labels;
+    robot_nearest = out.rendered.nearest;
+    background = out.rendered.background;
+    filtered = out.filtered;
+    stats = out.filter_stats;
+    distance = out.distance;
+    obstacles = pipeline.distance().obstacles();
+    obstacle_stats = pipeline.distance().obstacleStats();
+    robot = pipeline.distance().framePoints();
   }
 
   DepthIntrinsics intrinsics;
   Eigen::Isometry3d pose;
   depth_render::PinholeCamera pinhole;
-  RobotDepthModel model;
   RobotFilterConfig filter;
   ObstacleConfig obstacle_config;
+  CameraPipeline pipeline;
+  RobotDepthModel& model;
   ObstacleStats obstacle_stats;
   cv::Mat robot_depth, robot_labels, robot_nearest, background, filtered;
-  std::string background_tool;
   RobotFilterStats stats;
+  CameraDistanceOutcome distance;
   ObstacleImage obstacles;
   std::vector<RobotPoint> robot;
 };

@@ -3,6 +3,7 @@
        camera) and, with distance, their fusion (distance_fusion.launch). -->
   <arg name="manager" default="cell_manager" doc="nodelet manager to load into"/>
   <arg name="config" default="$(find cell_description)/config/depth_safety.yaml" doc="pipeline parameters"/>
+  <arg name="camera_pipeline" default="$(optenv CELL_CAMERA_PIPELINE combined)" doc="(default: $CELL_CAMERA_PIPELINE, else combined) split: RobotRender, RobotFilter and Distance per camera as three nodelets; combined: one depth_safety/CameraPipeline nodelet per camera (the same topics)"/>
   <arg name="distance" default="true" doc="distance per camera and the fusion too"/>
   <arg name="key_file" default="$(optenv CELL_KEY_FILE)" doc="the cell's safety key (a file only the cell's user can read)"/>
   <arg name="frame_suffix" default="_depth_optical_frame" doc="the cameras' image frames are {camera}{frame_suffix} (launch/hardware.launch: kinect2_bridge's _ir_optical_frame)"/>
@@ -11,6 +12,7 @@
     <arg name="camera" value="kinect_inner_left"/>
     <arg name="manager" value="$(arg manager)"/>
     <arg name="config" value="$(arg config)"/>
+    <arg name="camera_pipeline" value="$(arg camera_pipeline)"/>
     <arg name="distance" value="$(arg distance)"/>
     <arg name="optical_frame" value="kinect_inner_left$(arg frame_suffix)"/>
   </include>
@@ -18,6 +20,7 @@
     <arg name="camera" value="kinect_inner_right"/>
     <arg name="manager" value="$(arg manager)"/>
     <arg name="config" value="$(arg config)"/>
+    <arg name="camera_pipeline" value="$(arg camera_pipeline)"/>
     <arg name="distance" value="$(arg distance)"/>
     <arg name="optical_frame" value="kinect_inner_right$(arg frame_suffix)"/>
   </include>

@@ -14,6 +14,7 @@
   <arg name="remote_camera" default=""/>
   <arg name="distance" default="true"/>
   <arg name="depth_config" default="$(find cell_description)/config/depth_safety.yaml"/>
+  <arg name="camera_pipeline" default="$(optenv CELL_CAMERA_PIPELINE combined)" doc="(default: $CELL_CAMERA_PIPELINE, else combined) split: RobotRender, RobotFilter and Distance per camera as three nodelets; combined: one depth_safety/CameraPipeline nodelet per camera (the same topics)"/>
   <arg name="scanners" default="true"/>
   <arg name="scanner_config" default="$(find cell_description)/config/scanner_zones.yaml"/>
   <arg name="safety" default="true"/>
@@ -42,6 +43,7 @@
   </include>
 
   <include if="$(arg filtering)" file="$(find cell_description)/launch/include/depth_pipeline.launch">
+    <arg name="camera_pipeline" value="$(arg camera_pipeline)"/>
     <arg name="manager" value="$(arg manager)"/>
     <arg name="remote_camera" value="$(arg remote_camera)"/>
     <arg name="config" value="$(arg depth_config)"/>

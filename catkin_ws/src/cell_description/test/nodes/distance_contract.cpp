@@ -6,6 +6,7 @@
 #include <cell_msgs/CameraDistance.h>
 #include <cell_msgs/CellIO.h>
 #include <cell_msgs/FusedDistance.h>
+#include <cell_msgs/RenderInfo.h>
 #include <cell_msgs/SensorHealth.h>
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
@@ -21,6 +22,10 @@ namespace
 const std::string kCamera = "kinect_inner_left";
 constexpr int kWidth = 512, kHeight = 424;
 constexpr double kFx = 365.456;
+const std::vector<std::string> kJointNames{ "track_joint",           "joint_1", "joint_2", "joint_3", "joint_4", "joint_5", "joint_6",
+                                            "sliding_door_left_joint", "sliding_door_right_joint", "hinged_door_left_joint",
+                                            "hinged_door_right_joint" };
+const std::vector<double> kJointPositions{ 0.0, 1.5708, 0.3, -0.3, 0.0, 1.45, 0.0, 0.0, 0.0, 0.0, 0.0 };
 
 struct FrameSpec
 {
@@ -36,7 +41,7 @@ public:
     filtered_pub_ = nh_.advertise<sensor_msgs::Image>(kCamera + "/filtered_depth/image", 5);
     robot_pub_ = nh_.advertise<sensor_msgs::Image>(kCamera + "/robot_depth/image", 5);
     labels_pub_ = nh_.advertise<sensor_msgs::Image>(kCamera + "/robot_depth/labels", 5);
-    info_pub_ = nh_.advertise<sensor_msgs::CameraInfo>(kCamera + "/depth/camera_info", 5);
+    info_pub_ = nh_.advertise<cell_msgs::RenderInfo>(kCamera + "/render_info", 5);
     joint_pub_ = nh_.advertise<sensor_msgs::JointState>("joint_states", 50);
     io_pub_ = nh_.advertise<cell_msgs::CellIO>("cell/io", 5);
     health_pub_ = nh_.advertise<cell_msgs::SensorHealth>(kCamera + "/health", 5);
@@ -59,9 +64,8 @@ public:
   {
     sensor_msgs::JointStatePtr js(new sensor_msgs::JointState);
     js->header.stamp = stamp;
-    js->name = { "track_joint", "joint_1", "joint_2", "joint_3", "joint_4", "joint_5", "joint_6",
-                 "sliding_door_left_joint", "sliding_door_right_joint", "hinged_door_left_joint", "hinged_door_right_joint" };
-    js->position = { 0.0, 1.5708, 0.3, -0.3, 0.0, 1.45, 0.0, 0.0, 0.0, 0.0, 0.0 };
+    js->name = kJointNames;
+    js->position = kJointPositions;
     joint_pub_.publish(js);
     cell_msgs::CellIOPtr io(new cell_msgs::CellIO);
     io->header.stamp = stamp;
@@ -113,11 +117,20 @@ public:
           std::memcpy(&labels->data[(static_cast<std::size_t>(v) * spec.labels_width + u) * 2], &l, 2);
         }
       }
-    sensor_msgs::CameraInfoPtr info(new sensor_msgs::CameraInfo);
+    // What RobotRender would say it rendered the frame from: the camera model, the camera at the
+    // cell's origin, the joint positions of joints() and the spindle.
+    cell_msgs::RenderInfoPtr info(new cell_msgs::RenderInfo);
     info->header = header;
     info->width = kWidth;
     info->height = kHeight;
-    info->K = { kFx, 0, 254.878, 0, kFx, 205.395, 0, 0, 1 };
+    info->fx = info->fy = kFx;
+    info->cx = 254.878;
+    info->cy = 205.395;
+    info->root_frame = info->fixed_frame = "cell";
+    info->root_T_optical.rotation.w = info->fixed_T_optical.rotation.w = 1.0;
+    info->joint_names = kJointNames;
+    info->joint_positions = kJointPositions;
+    info->tool = "spindle";
     filtered_pub_.publish(filtered);
     robot_pub_.publish(robot);
     labels_pub_.publish(labels);

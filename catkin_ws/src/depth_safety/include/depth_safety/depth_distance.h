@@ -46,6 +46,21 @@ struct DepthIntrinsics
   void validate() const;  ///< throws std::invalid_argument naming the field
 };
 
+/// `to` with the pinhole of `from` (width, height, fx, fy, cx, cy), between the camera types
+/// of the pipeline (DepthIntrinsics, depth_render::PinholeCamera, the simulator's intrinsics);
+/// the rest of `to` as given.
+template <class To, class From>
+To withPinholeOf(const From& from, To to = To())
+{
+  to.width = from.width;
+  to.height = from.height;
+  to.fx = from.fx;
+  to.fy = from.fy;
+  to.cx = from.cx;
+  to.cy = from.cy;
+  return to;
+}
+
 /// One robot point in depth space. link: index of the robot link it belongs to (caller's table).
 struct RobotPoint
 {

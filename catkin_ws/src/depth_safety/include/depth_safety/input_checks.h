@@ -327,6 +327,14 @@ public:
         out.push_back(e.first + ": " + e.second.last_reason);
     return out;
   }
+  /// "inputs rejected: a: why; b: why" of recent(), or "" when none (a diagnostics summary).
+  std::string recentSummary(double now_s, double window_s) const
+  {
+    std::string summary;
+    for (const auto& r : recent(now_s, window_s))
+      summary += (summary.empty() ? "inputs rejected: " : "; ") + r;
+    return summary;
+  }
   const std::map<std::string, Entry>& entries() const { return entries_; }
 
 private:

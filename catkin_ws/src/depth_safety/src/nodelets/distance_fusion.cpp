@@ -51,11 +51,6 @@ namespace depth_safety
 namespace
 {
 
-// Ages and watchdogs in steady time: the wall clock can step back and make stale data look fresh.
-double steadyNow() { return ros::SteadyTime::now().toSec(); }
-
-// Rejected inputs stay in the diagnostics' summary this long (steady s).
-constexpr double kRecentFaultS = 1.0;
 // No robot of the cell moves its TCP faster (mm/s): a larger speed is a corrupted status.
 constexpr double kMaxTcpSpeedMmS = 10000.0;
 
@@ -477,14 +472,9 @@ private:
       stat.add(fusion_->config().cameras[i] + ": jumps explained by occlusion", fusion_->occlusionJumps(i));
     stat.add("telegrams (" + telegram_.topic() + ")", telegram_.status());
     addInputFaults(stat, faults_);
-    const std::vector<std::string> recent = faults_.recent(steadyNow(), kRecentFaultS);
-    if (!recent.empty() && last_.valid)
-    {
-      std::string summary;
-      for (const auto& r : recent)
-        summary += (summary.empty() ? "inputs rejected: " : "; ") + r;
+    const std::string summary = faults_.recentSummary(steadyNow(), kRecentFaultS);
+    if (!summary.empty() && last_.valid)
       stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, summary);
-    }
     if (!telegram_.ready())
       stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR, "telegrams: " + telegram_.status());
   }

@@ -27,30 +27,6 @@
 
 namespace depth_safety
 {
-namespace
-{
-
-double steadyNow() { return ros::SteadyTime::now().toSec(); }
-
-// Runs a callback's body; what it throws is logged (throttled), never passed to the manager.
-template <class F>
-void guarded(const char* what, F&& body)
-{
-  try
-  {
-    body();
-  }
-  catch (const std::exception& e)
-  {
-    ROS_ERROR_THROTTLE(1.0, "latency probe: %s: %s", what, e.what());
-  }
-  catch (...)
-  {
-    ROS_ERROR_THROTTLE(1.0, "latency probe: %s: unknown exception", what);
-  }
-}
-
-}  // namespace
 
 class LatencyProbe : public nodelet::Nodelet
 {
@@ -83,7 +59,7 @@ private:
     for (std::size_t i = 0; i < cameras_.size(); ++i)
     {
       boost::function<void(const sensor_msgs::ImageConstPtr&)> cb = [this, i](const sensor_msgs::ImageConstPtr& m) {
-        guarded("frame", [&] {
+        guarded("latency probe", "frame", [&] {
           std::lock_guard<std::mutex> lock(mutex_);
           // The first frames meet cold caches, the first shader compilations and the first
           // background renders: they are not counted.
@@ -101,12 +77,12 @@ private:
       for (const std::string stage : { "/robot_depth/image", "/filtered_depth/image" })
       {
         boost::function<void(const sensor_msgs::ImageConstPtr&)> scb = [this, i, stage](const sensor_msgs::ImageConstPtr& m) {
-          guarded("stage", [&] { stage_(stage, i, m->header.stamp.toNSec()); });
+          guarded("latency probe", "stage", [&] { stage_(stage, i, m->header.stamp.toNSec()); });
         };
         subs_.push_back(nh.subscribe<sensor_msgs::Image>(cameras_[i] + stage, 5, scb));
       }
       boost::function<void(const cell_msgs::CameraDistanceConstPtr&)> dcb = [this, i](const cell_msgs::CameraDistanceConstPtr& m) {
-        guarded("distance", [&] {
+        guarded("latency probe", "distance", [&] {
           if (m->source == cell_msgs::CameraDistance::SOURCE_FRAME)
             stage_("/distance", i, m->header.stamp.toNSec());
         });
@@ -114,11 +90,11 @@ private:
       subs_.push_back(nh.subscribe<cell_msgs::CameraDistance>(cameras_[i] + "/distance", 50, dcb));
     }
     boost::function<void(const cell_msgs::FusedDistanceConstPtr&)> fcb = [this](const cell_msgs::FusedDistanceConstPtr& m) {
-      guarded("fused distance", [&] { onFused(m); });
+      guarded("latency probe", "fused distance", [&] { onFused(m); });
     };
     subs_.push_back(nh.subscribe<cell_msgs::FusedDistance>("depth_safety/distance", 100, fcb));
     timer_ = nh.createSteadyTimer(ros::WallDuration(period), [this](const ros::SteadyTimerEvent&) {
-      guarded("report", [&] {
+      guarded("latency probe", "report", [&] {
         std::lock_guard<std::mutex> lock(mutex_);
         report(false);
       });

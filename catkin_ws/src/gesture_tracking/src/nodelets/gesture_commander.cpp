@@ -297,11 +297,8 @@ class GestureCommanderNodelet : public nodelet::Nodelet
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& status)
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    const std::vector<std::string> recent = faults_.recent(steadyNow(), kRecentFaultS);
-    std::string summary;
-    for (const auto& r : recent)
-      summary += (summary.empty() ? "inputs rejected: " : "; ") + r;
-    if (!recent.empty())
+    const std::string summary = faults_.recentSummary(steadyNow(), kRecentFaultS);
+    if (!summary.empty())
       status.summary(diagnostic_msgs::DiagnosticStatus::ERROR, summary);
     else if (!lost_.empty())
       status.summary(diagnostic_msgs::DiagnosticStatus::WARN, "camera(s) lost: " + std::to_string(lost_.size()));

@@ -159,11 +159,8 @@ class GestureTrackerNodelet : public nodelet::Nodelet
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& status)
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    const std::vector<std::string> recent = faults_.recent(steadyNow(), kRecentFaultS);
-    std::string summary;
-    for (const auto& r : recent)
-      summary += (summary.empty() ? "inputs rejected: " : "; ") + r;
-    if (!recent.empty())
+    const std::string summary = faults_.recentSummary(steadyNow(), kRecentFaultS);
+    if (!summary.empty())
       status.summary(diagnostic_msgs::DiagnosticStatus::ERROR, summary);
     else if (!people_telegram_.ready())
       status.summary(diagnostic_msgs::DiagnosticStatus::ERROR, "people telegrams: " + people_telegram_.status());

@@ -625,11 +625,8 @@ private:
     depth_safety::addInputFaults(status, faults_);
     if (e.ok)
     {
-      const std::vector<std::string> recent = faults_.recent(steadyNow(), kRecentFaultS);
-      std::string summary;
-      for (const auto& r : recent)
-        summary += (summary.empty() ? "inputs rejected: " : "; ") + r;
-      if (!recent.empty())
+      const std::string summary = faults_.recentSummary(steadyNow(), kRecentFaultS);
+      if (!summary.empty())
         status.summary(diagnostic_msgs::DiagnosticStatus::WARN, summary);
       else if (!state_telegram_.ready())
         status.summary(diagnostic_msgs::DiagnosticStatus::ERROR, "state telegrams: " + state_telegram_.status());
