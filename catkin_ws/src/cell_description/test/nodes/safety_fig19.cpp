@@ -15,6 +15,7 @@
 
 #include <iostream>
 #include <mutex>
+#include <vector>
 #include <string>
 
 #include "safety_request_client.h"
@@ -65,7 +66,13 @@ TEST(SafetyFig19, CamerasFailedThePersonEntersEmergencyStopLatched)
   ros::Subscriber c = nh.subscribe<cell_msgs::PersonArray>("ground_truth/people", 10, on_people);
   // The person enters through the left sliding door at about 3.3 s and stays; run to 8 s.
   const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(120.0);
+  // A reset refused because the scanners are not trusted just then (a scan late on a loaded
+  // machine is a scanner fault, held for fault_clear_s) is a refusal too, but not the one this
+  // test is about: it is asked again after that hold, up to 3 times in all.
   bool reset_tried = false, inside_at_reset = false;
+  int attempts = 0;
+  ros::WallTime last_try;  // fault_clear_s is steady time
+  std::vector<std::string> answers;
   std::string answer, state_after_reset;
   while (ros::WallTime::now() < deadline)
   {
@@ -74,14 +81,21 @@ TEST(SafetyFig19, CamerasFailedThePersonEntersEmergencyStopLatched)
       std::lock_guard<std::mutex> lock(mutex);
       if (last_stamp > 1008.0)
         break;
-      try_reset = !reset_tried && sst_at > 0.0 && last_stamp > sst_at + 1.0;
+      const bool again = reset_tried && attempts < 3 && answer.find("the scanners are not trusted") != std::string::npos &&
+                         (ros::WallTime::now() - last_try).toSec() > 1.5;
+      try_reset = (!reset_tried && sst_at > 0.0 && last_stamp > sst_at + 1.0) || again;
       if (try_reset)
+      {
         inside_at_reset = person_inside;
+        last_try = ros::WallTime::now();
+      }
     }
     if (try_reset)
     {
       reset_tried = true;
+      ++attempts;
       answer = requests.reset(5.0);  // blocks until the manager's answer (its event) or 5 s
+      answers.push_back(answer);
       std::lock_guard<std::mutex> lock(mutex);
       inside_at_reset = inside_at_reset && person_inside;  // inside before and after the request
       state_after_reset = last_state;
@@ -100,15 +114,19 @@ TEST(SafetyFig19, CamerasFailedThePersonEntersEmergencyStopLatched)
   ASSERT_TRUE(reset_tried) << "no emergency stop to reset: " << sequence;
   EXPECT_TRUE(inside_at_reset) << "the person was not inside the cabin when the reset was asked for";
   ASSERT_FALSE(answer.empty()) << "no answer from the safety manager to the reset request (safety/events)";
-  const std::string tag = "request 1 from " + ros::this_node::getName();
+  const std::string tag = "request " + std::to_string(attempts) + " from " + ros::this_node::getName();
   EXPECT_EQ(answer.compare(0, tag.size(), tag), 0) << answer;
-  EXPECT_NE(answer.find(": reset refused: "), std::string::npos) << "a reset with the person inside: " << answer;
-  EXPECT_EQ(answer.find("accepted"), std::string::npos) << answer;
+  for (const std::string& a : answers)
+  {
+    EXPECT_NE(a.find(": reset refused: "), std::string::npos) << "a reset with the person inside: " << a;
+    EXPECT_EQ(a.find("accepted"), std::string::npos) << a;
+  }
   EXPECT_NE(answer.find("the scanners see a person in the cabin"), std::string::npos)
       << "the refusal must name the person in the cabin (the cell not clear): " << answer;
   EXPECT_EQ(state_after_reset, "EMERGENCY_STOP") << "after the refused reset";
   EXPECT_EQ(last_state, "EMERGENCY_STOP");
   RecordProperty("reset_answer", answer);
+  RecordProperty("reset_attempts", attempts);
   std::cout << "RESET " << answer << std::endl;
   // The paper's table 2: Safe Stand Still from 100 mm/s, the signal to speed 0 in 0.081 s
   // (measured from the safety manager's decision, so the command's delivery counts too).

@@ -232,10 +232,8 @@ private:
     std::lock_guard<std::mutex> lock(mutex_);
     try
     {
-      std::string error = checkJointState(*msg);
-      if (error.empty())
-        error = joint_stamps_.check(msg->header.stamp.toSec(), ros::Time::now().toSec());
-      if (!error.empty() || !addJointState(joints_, *msg, error))
+      const std::string error = acceptJointState(joints_, joint_stamps_, *msg);
+      if (!error.empty())
       {
         // A fault of this camera's distance until the next good joint state: the robot is
         // where nobody knows. Stamped with the last good one (this one's stamp is not to be

@@ -17,6 +17,7 @@
 #include "depth_safety/camera_pipeline.h"
 #include "depth_safety/config.h"
 #include "depth_safety/depth_view.h"
+#include "depth_safety/input_checks.h"
 #include "depth_safety/joint_history.h"
 #include "safety_channel/ros_params.h"
 
@@ -126,6 +127,19 @@ auto depthViewOf(Image& m) -> std::enable_if_t<std::is_same<std::remove_const_t<
 inline cv::Mat matOf(const sensor_msgs::Image& m, int cv_type)
 {
   return cv::Mat(static_cast<int>(m.height), static_cast<int>(m.width), cv_type, const_cast<std::uint8_t*>(m.data.data()), m.step);
+}
+
+/// A joint state checked (checkJointState, its stamp against `stamps` and the clock) and added
+/// to `target` (a JointHistory or a RenderStage): "" when it went in, else why not.
+template <class Target>
+std::string acceptJointState(Target& target, StampCheck& stamps, const sensor_msgs::JointState& msg)
+{
+  std::string error = checkJointState(msg);
+  if (error.empty())
+    error = stamps.check(msg.header.stamp.toSec(), ros::Time::now().toSec());
+  if (error.empty())
+    addJointState(target, msg, error);
+  return error;
 }
 
 }  // namespace depth_safety

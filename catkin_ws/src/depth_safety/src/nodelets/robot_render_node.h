@@ -202,10 +202,8 @@ private:
     std::lock_guard<std::mutex> lock(mutex_);
     try
     {
-      std::string error = checkJointState(*msg);
-      if (error.empty())
-        error = joint_stamps_.check(msg->header.stamp.toSec(), ros::Time::now().toSec());
-      if (!error.empty() || !addJointState(*stage_, *msg, error))
+      const std::string error = acceptJointState(*stage_, joint_stamps_, *msg);
+      if (!error.empty())
       {
         reject(kJoints, error);
         return;
