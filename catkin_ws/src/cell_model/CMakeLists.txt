@@ -32,6 +32,10 @@ add_library(${PROJECT_NAME}
   src/mesh_loader.cpp
   src/resource_path.cpp
   src/triangle_mesh.cpp
+  src/pinhole.cpp
+  src/robot_parts.cpp
+  src/safety_commands.cpp
+  src/sensor_health.cpp
 )
 target_link_libraries(${PROJECT_NAME} ${catkin_LIBRARIES} ${urdfdom_LIBRARIES} ${orocos_kdl_LIBRARIES} assimp::assimp
   yaml-cpp PkgConfig::SODIUM)
@@ -49,4 +53,9 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_config_reader ${PROJECT_NAME} gtest_main)
   catkin_add_gtest(test_latest_job_worker test/test_latest_job_worker.cpp)
   target_link_libraries(test_latest_job_worker ${PROJECT_NAME} gtest_main pthread)
+  # The input checks are templates over the message types: tested on ROS's own (headers only).
+  find_package(sensor_msgs REQUIRED)
+  catkin_add_gtest(test_sensor_health test/test_sensor_health.cpp)
+  target_include_directories(test_sensor_health PRIVATE ${sensor_msgs_INCLUDE_DIRS})
+  target_link_libraries(test_sensor_health ${PROJECT_NAME} gtest_main)
 endif()

@@ -25,8 +25,7 @@ catkin_package(
 include_directories(include ${core_include_dirs} ${OpenCV_INCLUDE_DIRS})
 
 # ROS-free core
-add_library(depth_safety_core src/camera_pipeline.cpp src/calibration_check.cpp src/config.cpp src/depth_distance.cpp src/distance_fusion.cpp src/joint_history.cpp src/robot_depth_model.cpp
-  src/sensor_health.cpp)
+add_library(depth_safety_core src/camera_pipeline.cpp src/calibration_check.cpp src/config.cpp src/depth_distance.cpp src/distance_fusion.cpp src/joint_history.cpp src/robot_depth_model.cpp)
 # OpenMP's simd pragmas only (no runtime): the inner distance loop is a min-reduction.
 target_compile_options(depth_safety_core PRIVATE -fopenmp-simd)
 target_link_libraries(depth_safety_core ${cell_model_LIBRARIES} ${depth_render_LIBRARIES} ${OpenCV_LIBRARIES})
@@ -66,9 +65,6 @@ if(CATKIN_ENABLE_TESTING)
 
   catkin_add_gtest(test_distance_fusion test/test_distance_fusion.cpp)
   target_link_libraries(test_distance_fusion depth_safety_core gtest_main)
-
-  catkin_add_gtest(test_sensor_health test/test_sensor_health.cpp)
-  target_link_libraries(test_sensor_health depth_safety_core gtest_main)
 
   # Benchmark (not run by the tests): ./cell env rosrun depth_safety bench_robot_filter
   add_executable(bench_robot_filter src/bench/bench_robot_filter.cpp)

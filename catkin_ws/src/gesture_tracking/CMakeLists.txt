@@ -5,8 +5,8 @@ set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 add_compile_options(-Wall -Wextra)
 
-find_package(catkin REQUIRED COMPONENTS cell_model cell_msgs cv_bridge depth_safety human_model nodelet pluginlib roscpp safety_channel
-  safety_manager sensor_msgs std_msgs tf2_eigen tf2_ros visualization_msgs)
+find_package(catkin REQUIRED COMPONENTS cell_model cell_msgs cv_bridge human_model nodelet pluginlib roscpp safety_channel
+  sensor_msgs std_msgs tf2_eigen tf2_ros visualization_msgs)
 find_package(OpenCV REQUIRED COMPONENTS core)
 find_package(yaml-cpp REQUIRED)
 if(CATKIN_ENABLE_TESTING)
@@ -17,7 +17,7 @@ endif()
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES gesture_tracking_core
-  CATKIN_DEPENDS cell_model cell_msgs cv_bridge depth_safety human_model nodelet pluginlib roscpp safety_channel safety_manager
+  CATKIN_DEPENDS cell_model cell_msgs cv_bridge human_model nodelet pluginlib roscpp safety_channel
     sensor_msgs std_msgs tf2_eigen tf2_ros visualization_msgs
 )
 
@@ -26,7 +26,7 @@ include_directories(include ${catkin_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
 # ROS-free core
 add_library(gesture_tracking_core src/person_segmentation.cpp src/skeleton_estimator.cpp src/people_tracker.cpp
   src/gesture_machine.cpp src/config.cpp)
-target_link_libraries(gesture_tracking_core ${human_model_LIBRARIES} ${safety_manager_LIBRARIES} ${OpenCV_LIBRARIES} yaml-cpp)
+target_link_libraries(gesture_tracking_core ${human_model_LIBRARIES} ${cell_model_LIBRARIES} ${OpenCV_LIBRARIES} yaml-cpp)
 
 # Thin nodelet layer
 add_library(gesture_tracking_nodelets src/nodelets/gesture_tracker.cpp src/nodelets/gesture_commander.cpp)

@@ -15,14 +15,12 @@
   <depend>cell_model</depend>
   <depend>cell_msgs</depend>
   <depend>cv_bridge</depend>
-  <depend>depth_safety</depend>
   <depend>human_model</depend>
   <depend>nodelet</depend>
   <depend>opencv</depend>
   <depend>pluginlib</depend>
   <depend>roscpp</depend>
   <depend>safety_channel</depend>
-  <depend>safety_manager</depend>
   <depend>sensor_msgs</depend>
   <depend>std_msgs</depend>
   <depend>tf2_eigen</depend>

@@ -16,10 +16,13 @@
   <depend>cell_model</depend>
   <depend>cell_msgs</depend>
   <depend>yaml-cpp</depend>
+  <depend>image_geometry</depend>
   <depend>roscpp</depend>
+  <depend>sensor_msgs</depend>
   <depend>tf2_msgs</depend>
   <depend>tf2_ros</depend>
   <build_depend>libsodium-dev</build_depend>
   <exec_depend>libsodium23</exec_depend>
   <test_depend>rosunit</test_depend>
+  <test_depend>rostest</test_depend>
 </package>

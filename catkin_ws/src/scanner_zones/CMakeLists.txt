@@ -5,7 +5,7 @@ set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 add_compile_options(-Wall -Wextra)
 
-find_package(catkin REQUIRED COMPONENTS cell_model cell_msgs depth_safety diagnostic_updater geometry_msgs nodelet pluginlib
+find_package(catkin REQUIRED COMPONENTS cell_model cell_msgs diagnostic_updater geometry_msgs nodelet pluginlib
   roscpp safety_channel sensor_msgs std_msgs tf2_eigen tf2_ros visualization_msgs)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc)
 find_package(yaml-cpp REQUIRED)
@@ -18,7 +18,7 @@ endif()
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES scanner_zones_core
-  CATKIN_DEPENDS cell_model cell_msgs depth_safety diagnostic_updater geometry_msgs nodelet pluginlib roscpp safety_channel sensor_msgs
+  CATKIN_DEPENDS cell_model cell_msgs diagnostic_updater geometry_msgs nodelet pluginlib roscpp safety_channel sensor_msgs
     std_msgs tf2_eigen tf2_ros visualization_msgs
   DEPENDS Boost
 )
@@ -28,7 +28,7 @@ include_directories(include ${catkin_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS} ${Boos
 # ROS-free core
 add_library(scanner_zones_core src/geometry.cpp src/scan_points.cpp src/cell_reference.cpp src/detection.cpp src/zones.cpp
   src/scanner_zones.cpp)
-target_link_libraries(scanner_zones_core ${depth_safety_LIBRARIES} ${cell_model_LIBRARIES} ${OpenCV_LIBRARIES} yaml-cpp)
+target_link_libraries(scanner_zones_core ${cell_model_LIBRARIES} ${OpenCV_LIBRARIES} yaml-cpp)
 
 # Thin nodelet layer
 add_library(scanner_zones_nodelets src/nodelets/scanner_zones_nodelet.cpp)

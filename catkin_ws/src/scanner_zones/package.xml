@@ -16,7 +16,6 @@
   <depend>boost</depend>
   <depend>cell_model</depend>
   <depend>cell_msgs</depend>
-  <depend>depth_safety</depend>
   <depend>diagnostic_updater</depend>
   <depend>geometry_msgs</depend>
   <depend>nodelet</depend>

@@ -113,7 +113,7 @@ constexpr float kCompute = -2.0f;  // (background) the pixel needs the whole com
 
 }  // namespace
 
-DepthNoiseModel::DepthNoiseModel(const DepthNoiseConfig& config, const CameraIntrinsics& intrinsics, std::uint64_t seed)
+DepthNoiseModel::DepthNoiseModel(const DepthNoiseConfig& config, const cell_model::PinholeIntrinsics& intrinsics, std::uint64_t seed)
   : config_(config), intrinsics_(intrinsics), random_(seed), normal_table_(normalTable().data())
 {
   config_.validate();

@@ -12,7 +12,7 @@ using namespace cell_sim;
 namespace
 {
 
-const CameraIntrinsics kKinect{ 512, 424, 365.456, 365.456, 254.878, 205.395 };
+const cell_model::PinholeIntrinsics kKinect{ 512, 424, 365.456, 365.456, 254.878, 205.395 };
 
 cv::Mat plane(float z) { return cv::Mat(424, 512, CV_32FC1, cv::Scalar(z)); }
 
@@ -41,9 +41,9 @@ TEST(KinectModel, TheSameSeedGivesTheSameFramesWhereverTheModelsAndTheirInputsLi
 {
   // Two models of one seed, their intrinsics and configurations in different places (the heap,
   // the stack): the same frames. (A compiler once seeded the stream with an address.)
-  const auto heap_intrinsics = std::make_unique<CameraIntrinsics>(kKinect);
+  const auto heap_intrinsics = std::make_unique<cell_model::PinholeIntrinsics>(kKinect);
   const auto heap_config = std::make_unique<DepthNoiseConfig>();
-  const CameraIntrinsics stack_intrinsics = kKinect;
+  const cell_model::PinholeIntrinsics stack_intrinsics = kKinect;
   const DepthNoiseConfig stack_config;
   auto a = std::make_unique<DepthNoiseModel>(*heap_config, *heap_intrinsics, 9);
   DepthNoiseModel b(stack_config, stack_intrinsics, 9), c(stack_config, stack_intrinsics, 10);

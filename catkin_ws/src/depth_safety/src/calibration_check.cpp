@@ -35,7 +35,7 @@ double median(std::vector<double> v)
 class Model
 {
 public:
-  Model(const float* depth, const DepthIntrinsics& k) : depth_(depth), k_(k) {}
+  Model(const float* depth, const PinholeIntrinsics& k) : depth_(depth), k_(k) {}
 
   float at(int u, int v) const
   {
@@ -85,7 +85,7 @@ public:
 private:
   static constexpr int kNormalPx = 2;
   const float* depth_;
-  DepthIntrinsics k_;
+  PinholeIntrinsics k_;
 };
 
 struct Pair
@@ -141,7 +141,7 @@ void CalibrationConfig::validate() const
 }
 
 CalibrationResult checkCalibration(const float* live_m, std::size_t live_step, const float* model_m, const float* robot_m,
-                                   const DepthIntrinsics& k, const CalibrationConfig& config)
+                                   const PinholeIntrinsics& k, const CalibrationConfig& config)
 {
   CalibrationResult result;
   const Model model(model_m, k);

@@ -11,7 +11,7 @@ namespace depth_safety
 namespace
 {
 
-bool sameIntrinsics(const DepthIntrinsics& a, const DepthIntrinsics& b)
+bool sameIntrinsics(const PinholeIntrinsics& a, const PinholeIntrinsics& b)
 {
   return a.width == b.width && a.height == b.height && a.fx == b.fx && a.fy == b.fy && a.cx == b.cx && a.cy == b.cy;
 }
@@ -64,7 +64,7 @@ void RenderStage::setTool(const std::string& tool)
   tool_known_ = true;
 }
 
-RenderInputs RenderStage::frameInputs(double stamp_s, const DepthIntrinsics& camera, const CameraPose& pose) const
+RenderInputs RenderStage::frameInputs(double stamp_s, const PinholeIntrinsics& camera, const CameraPose& pose) const
 {
   RenderInputs in;
   in.stamp_s = stamp_s;
@@ -130,7 +130,7 @@ bool RenderStage::renderAhead(const std::function<CameraPose()>& latest_pose)
 
 RenderedFrame RenderStage::renderNow(const RenderInputs& inputs)
 {
-  const auto camera = withPinholeOf<depth_render::PinholeCamera>(inputs.camera);  // near 0.2 m, far 12 m
+  const auto camera = cell_model::withIntrinsics<depth_render::PinholeCamera>(inputs.camera);  // near 0.2 m, far 12 m
   RenderedFrame out;
   out.inputs = inputs;
   model_.render(camera, inputs.pose.root_T_optical, inputs.q, inputs.tool, out.robot, &out.labels);
@@ -154,7 +154,7 @@ RenderedFrame RenderStage::renderNow(const RenderInputs& inputs)
 
 std::string RenderStage::backgroundKey(const RenderInputs& inputs) const
 {
-  const DepthIntrinsics& k = inputs.camera;
+  const PinholeIntrinsics& k = inputs.camera;
   std::string key = inputs.tool + "|" + sizeOf(k.width, k.height) + "|" + std::to_string(k.fx) + "," + std::to_string(k.fy) + "," +
                     std::to_string(k.cx) + "," + std::to_string(k.cy);
   for (const auto& joint : model_.backgroundJoints())
@@ -197,7 +197,7 @@ RobotFilterStats filterFrame(const DepthView& real, const RenderedFrame& rendere
 // ---------------------------------------------------------------------------------------------
 // DistanceStage
 
-DistanceStage::DistanceStage(RobotParts parts, const DepthSafetyConfig& config)
+DistanceStage::DistanceStage(cell_model::RobotParts parts, const DepthSafetyConfig& config)
   : parts_(std::move(parts)),
     config_(config.distance),
     obstacle_config_(config.obstacles),
@@ -223,7 +223,7 @@ CameraDistanceOutcome DistanceStage::onFrame(const DepthView& filtered, const cv
 {
   try
   {
-    const DepthIntrinsics& k = info.camera;
+    const PinholeIntrinsics& k = info.camera;
     if (filtered.width != k.width || filtered.height != k.height)
       throw std::runtime_error("the filtered image is " + sizeOf(filtered.width, filtered.height) + ", the frame was rendered " +
                                sizeOf(k.width, k.height));
@@ -303,7 +303,7 @@ std::optional<CameraDistanceOutcome> DistanceStage::onJointState(double stamp_s,
       return out;
     }
     const double t0 = steadySeconds();
-    const auto motion = RobotParts::motionInCamera(frame_poses_, parts_.poses(q, frame_info_.tool), frame_info_.pose.root_T_optical);
+    const auto motion = cell_model::RobotParts::motionInCamera(frame_poses_, parts_.poses(q, frame_info_.tool), frame_info_.pose.root_T_optical);
     moveRobotPoints(intrinsics_, frame_points_, motion, moved_points_);
     CameraDistanceOutcome out = compute(moved_points_, stamp_s);
     out.compute_s = steadySeconds() - t0;
@@ -323,9 +323,9 @@ std::optional<CameraDistanceOutcome> DistanceStage::onJointState(double stamp_s,
 
 namespace
 {
-RobotParts partsOf(const cell_model::CellModel& model, const DepthSafetyConfig& config)
+cell_model::RobotParts partsOf(const cell_model::CellModel& model, const DepthSafetyConfig& config)
 {
-  return RobotParts(model, model.subtreeLinks(config.robot_root_link), config.tools, config.tool_mount_link);
+  return cell_model::RobotParts(model, model.subtreeLinks(config.robot_root_link), config.tools, config.tool_mount_link);
 }
 }  // namespace
 
@@ -334,7 +334,7 @@ CameraPipeline::CameraPipeline(const cell_model::CellModel& model, const DepthSa
 {
 }
 
-CameraPipeline::FrameOutputs CameraPipeline::onFrame(const DepthView& real, double stamp_s, const DepthIntrinsics& camera,
+CameraPipeline::FrameOutputs CameraPipeline::onFrame(const DepthView& real, double stamp_s, const PinholeIntrinsics& camera,
                                                      const CameraPose& pose)
 {
   RenderInputs inputs;

@@ -45,16 +45,6 @@ inline float gap(float lo_a, float hi_a, float lo_b, float hi_b) { return std::m
 
 }  // namespace
 
-void DepthIntrinsics::validate() const
-{
-  if (width <= 0 || height <= 0)
-    throw std::invalid_argument("intrinsics: width and height must be > 0");
-  if (!(fx > 0.0 && fy > 0.0 && std::isfinite(fx) && std::isfinite(fy)))
-    throw std::invalid_argument("intrinsics: fx and fy must be finite and > 0");
-  if (!(std::isfinite(cx) && std::isfinite(cy)))
-    throw std::invalid_argument("intrinsics: cx and cy must be finite");
-}
-
 void DistanceConfig::validate() const
 {
   if (!(rho_m > 0.0 && rho_m <= 2.0))
@@ -72,7 +62,7 @@ Occlusion occlusionFromString(const std::string& name)
 
 const char* toString(Occlusion occlusion) { return occlusion == Occlusion::RobotDepth ? "robot_depth" : "nearest_on_ray"; }
 
-double pairDistance(const DepthIntrinsics& k, const RobotPoint& p, int u_f, int v_f, float d_f, Occlusion occlusion,
+double pairDistance(const PinholeIntrinsics& k, const RobotPoint& p, int u_f, int v_f, float d_f, Occlusion occlusion,
                     double* effective_depth)
 {
   const double dv = p.depth;
@@ -93,7 +83,7 @@ double pairDistance(const DepthIntrinsics& k, const RobotPoint& p, int u_f, int 
   return std::sqrt(vx * vx + vy * vy + vz * vz);  // eq. 6
 }
 
-PixelWindow surveillanceWindow(const DepthIntrinsics& k, const RobotPoint& p, double rho)
+PixelWindow surveillanceWindow(const PinholeIntrinsics& k, const RobotPoint& p, double rho)
 {
   PixelWindow w{ 0, k.width - 1, 0, k.height - 1 };
   const double z = p.depth;
@@ -204,7 +194,7 @@ std::vector<RobotPoint> robotPointsFromImage(const cv::Mat& depth_m, const cv::M
   return points;
 }
 
-void moveRobotPoints(const DepthIntrinsics& k, const std::vector<RobotPoint>& in,
+void moveRobotPoints(const PinholeIntrinsics& k, const std::vector<RobotPoint>& in,
                      const std::vector<Eigen::Isometry3f>& new_T_old, std::vector<RobotPoint>& out)
 {
   out.clear();
@@ -226,7 +216,7 @@ void moveRobotPoints(const DepthIntrinsics& k, const std::vector<RobotPoint>& in
 namespace
 {
 
-void fillResult(const DepthIntrinsics& k, const RobotPoint& p, int u_f, int v_f, float d_f, double d, Occlusion occlusion,
+void fillResult(const PinholeIntrinsics& k, const RobotPoint& p, int u_f, int v_f, float d_f, double d, Occlusion occlusion,
                 DistanceResult& r)
 {
   r.found = true;
@@ -249,7 +239,7 @@ std::size_t countObstacles(const ObstacleImage& o)
 
 }  // namespace
 
-DistanceResult referenceDistance(const DepthIntrinsics& k, const DistanceConfig& config, const ObstacleImage& obstacles,
+DistanceResult referenceDistance(const PinholeIntrinsics& k, const DistanceConfig& config, const ObstacleImage& obstacles,
                                  const std::vector<RobotPoint>& robot)
 {
   if (obstacles.width != k.width || obstacles.height != k.height)
@@ -281,7 +271,7 @@ DistanceResult referenceDistance(const DepthIntrinsics& k, const DistanceConfig&
   return r;
 }
 
-FastDepthDistance::FastDepthDistance(const DepthIntrinsics& intrinsics, const DistanceConfig& config)
+FastDepthDistance::FastDepthDistance(const PinholeIntrinsics& intrinsics, const DistanceConfig& config)
   : k_(intrinsics), config_(config)
 {
   k_.validate();

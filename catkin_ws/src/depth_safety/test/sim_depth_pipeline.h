@@ -49,7 +49,7 @@ inline void updateJoints(cell_model::JointPositions& q, const cell_sim::StepOutp
     q[joint] = position;
 }
 
-inline DepthIntrinsics intrinsicsOf(const cell_sim::CameraConfig& c) { return withPinholeOf<DepthIntrinsics>(c.intrinsics); }
+inline PinholeIntrinsics intrinsicsOf(const cell_sim::CameraConfig& c) { return cell_model::withIntrinsics<PinholeIntrinsics>(c.intrinsics); }
 
 /// The depth pipeline's defaults with the shipped cell's tools.
 inline DepthSafetyConfig shippedDepthConfig()
@@ -69,7 +69,7 @@ public:
     : intrinsics(intrinsicsOf(camera)), pose(calibrated_pose), filter(config.filter), obstacle_config(config.obstacles),
       pipeline(cellModel(), config, camera.intrinsics.width, camera.intrinsics.height), model(pipeline.render().model())
   {
-    pinhole = withPinholeOf<depth_render::PinholeCamera>(camera.intrinsics);
+    pinhole = cell_model::withIntrinsics<depth_render::PinholeCamera>(camera.intrinsics);
   }
 
   /// The frame's obstacles and the robot points at `q` (the pose the frame was taken at).
@@ -94,7 +94,7 @@ public:
     robot = pipeline.distance().framePoints();
   }
 
-  DepthIntrinsics intrinsics;
+  PinholeIntrinsics intrinsics;
   Eigen::Isometry3d pose;
   depth_render::PinholeCamera pinhole;
   RobotFilterConfig filter;

@@ -197,7 +197,7 @@ TEST(CalibrationMonitor, FaultsAfterConfirmChecksInARowAndClearsOnAPass)
 
 TEST(CalibrationCheck, NothingStaticInViewIsUndecidedNotAFault)
 {
-  DepthIntrinsics k;
+  PinholeIntrinsics k;
   k.width = 64;
   k.height = 48;
   k.fx = k.fy = 50.0;

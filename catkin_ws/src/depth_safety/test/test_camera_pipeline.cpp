@@ -46,7 +46,7 @@ struct StageChain
             camera.intrinsics.width, camera.intrinsics.height),
       fast(k, c.distance)
   {
-    pinhole = withPinholeOf<depth_render::PinholeCamera>(k);
+    pinhole = cell_model::withIntrinsics<depth_render::PinholeCamera>(k);
     joints.setMaxHold(c.joint_max_hold_s);
   }
 
@@ -74,14 +74,14 @@ struct StageChain
   // The distance at the newest joint state, the frame's points moved there.
   DistanceResult atNewest()
   {
-    const auto motion = RobotParts::motionInCamera(frame_poses, model.parts().poses(joints.newest(), frame_tool), camera_pose);
+    const auto motion = cell_model::RobotParts::motionInCamera(frame_poses, model.parts().poses(joints.newest(), frame_tool), camera_pose);
     std::vector<RobotPoint> moved;
     moveRobotPoints(k, points, motion, moved);
     return fast.compute(moved);
   }
 
   DepthSafetyConfig config;
-  DepthIntrinsics k;
+  PinholeIntrinsics k;
   depth_render::PinholeCamera pinhole;
   RobotDepthModel model;
   FastDepthDistance fast;
@@ -233,7 +233,7 @@ TEST(CameraPipeline, AFrameRenderedAheadIsNotUsedWhenTheFramesInputsDiffer)
   auto joints = [&](double stamp) { p.onJointState({ stamp, first.names, first.positions }); };
   CameraPose pose;
   pose.root_T_optical = pose.fixed_T_optical = sim.calibratedCameraPose(camera.name);
-  const DepthIntrinsics k = dt::intrinsicsOf(camera);
+  const PinholeIntrinsics k = dt::intrinsicsOf(camera);
   cv::Mat real(k.height, k.width, CV_16UC1, cv::Scalar(3000));
   for (double t : { 1.0, 1.125 })  // stamps exact in binary: the predicted one is exact
   {
@@ -270,7 +270,7 @@ TEST(DistanceStage, WithoutAUsableFrameEveryJointStateSaysWhy)
 {
   const DepthSafetyConfig config = shippedConfig();
   const cell_model::CellModel& model = dt::cellModel();
-  DistanceStage stage(RobotParts(model, model.subtreeLinks(config.robot_root_link), config.tools, config.tool_mount_link), config);
+  DistanceStage stage(cell_model::RobotParts(model, model.subtreeLinks(config.robot_root_link), config.tools, config.tool_mount_link), config);
   cell_model::JointPositions q{ { "track_joint", 0.0 }, { "joint_1", 0.0 }, { "joint_2", 1.5708 }, { "joint_3", 0.42 },
                                 { "joint_4", -0.3 },    { "joint_5", 0.0 }, { "joint_6", 1.45 } };
   auto at = stage.onJointState(1.0, q);

@@ -12,9 +12,9 @@ using namespace depth_safety;
 namespace
 {
 
-DepthIntrinsics kinect(int width = 512, int height = 424)
+PinholeIntrinsics kinect(int width = 512, int height = 424)
 {
-  DepthIntrinsics k;
+  PinholeIntrinsics k;
   k.width = width;
   k.height = height;
   k.fx = 365.0 * width / 512.0;
@@ -24,13 +24,13 @@ DepthIntrinsics kinect(int width = 512, int height = 424)
   return k;
 }
 
-Eigen::Vector3d backProject(const DepthIntrinsics& k, double u, double v, double d)
+Eigen::Vector3d backProject(const PinholeIntrinsics& k, double u, double v, double d)
 {
   return { (u - k.cx) * d / k.fx, (v - k.cy) * d / k.fy, d };
 }
 
 // Brute force over the whole image, no window: what the window must not change.
-double bruteForce(const DepthIntrinsics& k, double rho, const ObstacleImage& o, const std::vector<RobotPoint>& robot,
+double bruteForce(const PinholeIntrinsics& k, double rho, const ObstacleImage& o, const std::vector<RobotPoint>& robot,
                   Occlusion occlusion)
 {
   double best = std::numeric_limits<double>::infinity();
@@ -46,7 +46,7 @@ double bruteForce(const DepthIntrinsics& k, double rho, const ObstacleImage& o, 
   return best;
 }
 
-ObstacleImage emptyImage(const DepthIntrinsics& k)
+ObstacleImage emptyImage(const PinholeIntrinsics& k)
 {
   ObstacleImage o;
   o.width = k.width;
@@ -63,7 +63,7 @@ struct Frame
   std::vector<RobotPoint> robot;
 };
 
-Frame randomFrame(const DepthIntrinsics& k, std::mt19937& rng, int kind)
+Frame randomFrame(const PinholeIntrinsics& k, std::mt19937& rng, int kind)
 {
   std::uniform_real_distribution<double> uni(0.0, 1.0);
   Frame f;
@@ -107,7 +107,7 @@ Frame randomFrame(const DepthIntrinsics& k, std::mt19937& rng, int kind)
 
 TEST(PairDistance, IsTheEuclideanDistanceWithThePapersOcclusionRule)
 {
-  const DepthIntrinsics k = kinect();
+  const PinholeIntrinsics k = kinect();
   const RobotPoint p{ 300.0f, 200.0f, 2.0f, 0 };
   const Eigen::Vector3d P = backProject(k, 300.0, 200.0, 2.0);
   const auto paper = Occlusion::RobotDepth;
@@ -123,7 +123,7 @@ TEST(PairDistance, IsTheEuclideanDistanceWithThePapersOcclusionRule)
 
 TEST(PairDistance, NearestOnRayIsTheNearestOccludedPointAndNeverMore)
 {
-  const DepthIntrinsics k = kinect();
+  const PinholeIntrinsics k = kinect();
   // An oblique ray: the obstacle pixel far to the side of the robot point, in front of it.
   const RobotPoint p{ 300.0f, 200.0f, 2.0f, 0 };
   const Eigen::Vector3d P = backProject(k, 300.0, 200.0, 2.0);
@@ -153,7 +153,7 @@ TEST(PairDistance, NearestOnRayIsTheNearestOccludedPointAndNeverMore)
 
 TEST(SurveillanceWindow, HoldsEveryPointWithinRhoAlsoOffAxisAndInFront)
 {
-  const DepthIntrinsics k = kinect();
+  const PinholeIntrinsics k = kinect();
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> uni(-1.0, 1.0);
   const double rho = 0.5;
@@ -182,7 +182,7 @@ TEST(SurveillanceWindow, HoldsEveryPointWithinRhoAlsoOffAxisAndInFront)
 
 TEST(SurveillanceWindow, IsTheWholeImageWhenTheCubeReachesTheCamera)
 {
-  const DepthIntrinsics k = kinect();
+  const PinholeIntrinsics k = kinect();
   const PixelWindow w = surveillanceWindow(k, { 10.0f, 10.0f, 0.4f, 0 }, 0.5);
   EXPECT_EQ(w.u0, 0);
   EXPECT_EQ(w.u1, k.width - 1);
@@ -192,7 +192,7 @@ TEST(SurveillanceWindow, IsTheWholeImageWhenTheCubeReachesTheCamera)
 
 TEST(ReferenceDistance, WindowChangesNothingAgainstTheWholeImage)
 {
-  const DepthIntrinsics k = kinect(64, 53);
+  const PinholeIntrinsics k = kinect(64, 53);
   std::mt19937 rng(11);
   for (int i = 0; i < 200; ++i)
   {
@@ -213,7 +213,7 @@ TEST(ReferenceDistance, WindowChangesNothingAgainstTheWholeImage)
 
 TEST(ReferenceDistance, ReportsTheClosestPairAndLink)
 {
-  const DepthIntrinsics k = kinect();
+  const PinholeIntrinsics k = kinect();
   ObstacleImage o = emptyImage(k);
   o.depth_m[static_cast<std::size_t>(100) * k.width + 210] = 2.2f;  // behind the robot, 10 px right
   o.depth_m[static_cast<std::size_t>(300) * k.width + 400] = 1.0f;  // far away in the image
@@ -234,7 +234,7 @@ TEST(ReferenceDistance, ReportsTheClosestPairAndLink)
 
 TEST(ReferenceDistance, NothingWithinRhoIsNotFound)
 {
-  const DepthIntrinsics k = kinect();
+  const PinholeIntrinsics k = kinect();
   ObstacleImage o = emptyImage(k);
   o.depth_m[static_cast<std::size_t>(100) * k.width + 200] = 2.6f;  // 0.6 m behind the robot point
   const DistanceResult r = referenceDistance(k, DistanceConfig(), o, { { 200.0f, 100.0f, 2.0f, 0 } });
@@ -262,7 +262,7 @@ TEST(ObstaclesFromFiltered, BothEncodingsInvalidAndMaxDepthAreNoObstacle)
 
 TEST(ObstaclesFromFiltered, IsolatedPixelsAreSpecklesBlobsStay)
 {
-  const DepthIntrinsics k = kinect(32, 24);
+  const PinholeIntrinsics k = kinect(32, 24);
   ObstacleImage o = emptyImage(k);
   auto at = [&](int u, int v) -> float& { return o.depth_m[static_cast<std::size_t>(v) * k.width + u]; };
   at(3, 3) = 2.0f;                      // alone
@@ -313,7 +313,7 @@ TEST(FastDepthDistance, SameMinimumAsTheReferenceOnRandomFrames)
   std::mt19937 rng(3);
   int found = 0;
   for (const Occlusion occlusion : { Occlusion::NearestOnRay, Occlusion::RobotDepth })
-  for (const DepthIntrinsics k : { kinect(128, 106), kinect(512, 424) })
+  for (const PinholeIntrinsics k : { kinect(128, 106), kinect(512, 424) })
   {
     DistanceConfig config;
     config.occlusion = occlusion;
@@ -348,7 +348,7 @@ TEST(FastDepthDistance, SameMinimumAsTheReferenceOnRandomFrames)
 
 TEST(FastDepthDistance, ReusesTheFrameForNewRobotPoses)
 {
-  const DepthIntrinsics k = kinect();
+  const PinholeIntrinsics k = kinect();
   ObstacleImage o = emptyImage(k);
   for (int v = 150; v < 250; ++v)
     for (int u = 240; u < 260; ++u)

@@ -8,7 +8,7 @@
 #include <cmath>
 #include <limits>
 
-#include "depth_safety/input_checks.h"
+#include "cell_model/input_checks.h"
 #include "depth_safety/render_info.h"
 
 using namespace depth_safety;
@@ -41,7 +41,7 @@ TEST(RenderInfo, AFramesInputsSurviveTheMessage)
 {
   const RenderInputs in = someInputs();
   const cell_msgs::RenderInfo m = messageOf(in);
-  ASSERT_EQ(checkRenderInfo(m, kMaxImageSide), "");
+  ASSERT_EQ(checkRenderInfo(m, cell_model::kMaxImageSide), "");
   const RenderInputs out = fromRenderInfo(m, in.stamp_s);
   EXPECT_EQ(out.stamp_s, in.stamp_s);
   EXPECT_EQ(out.camera.width, 512);
@@ -68,7 +68,7 @@ TEST(RenderInfo, ARenderInfoThatCannotBeUsedIsRefusedSayingWhy)
   };
   const Case cases[] = {
     { "no pixels", [](cell_msgs::RenderInfo& m) { m.width = 0; }, "a camera of 0x424 pixels" },
-    { "too large", [](cell_msgs::RenderInfo& m) { m.height = kMaxImageSide + 1; }, "a camera of 512x8193 pixels" },
+    { "too large", [](cell_msgs::RenderInfo& m) { m.height = cell_model::kMaxImageSide + 1; }, "a camera of 512x8193 pixels" },
     { "NaN focal length", [&](cell_msgs::RenderInfo& m) { m.fx = nan; }, "the camera model is not finite" },
     { "negative focal length", [](cell_msgs::RenderInfo& m) { m.fy = -365.0; }, "the focal lengths are not > 0" },
     { "NaN translation", [&](cell_msgs::RenderInfo& m) { m.root_T_optical.translation.y = nan; }, "a camera pose is not finite" },
@@ -83,20 +83,8 @@ TEST(RenderInfo, ARenderInfoThatCannotBeUsedIsRefusedSayingWhy)
   {
     cell_msgs::RenderInfo m = messageOf(someInputs());
     c.spoil(m);
-    const std::string why = checkRenderInfo(m, kMaxImageSide);
+    const std::string why = checkRenderInfo(m, cell_model::kMaxImageSide);
     EXPECT_NE(why.find(c.reason), std::string::npos) << c.what << ": " << why;
     EXPECT_EQ(why.rfind("render info: ", 0), 0u) << c.what << ": " << why;
   }
-}
-
-TEST(InputFaults, TheSummaryNamesTheRecentlyRejectedInputsWithTheirLastReason)
-{
-  InputFaults faults({ "a", "b", "c" });
-  EXPECT_EQ(faults.recentSummary(10.0, 1.0), "");
-  faults.reject("a", "first", 9.0);
-  faults.reject("b", "old", 5.0);
-  faults.reject("a", "second", 9.5);
-  faults.reject("c", "third", 9.8);
-  EXPECT_EQ(faults.recentSummary(10.0, 1.0), "inputs rejected: a: second; c: third");
-  EXPECT_EQ(faults.recentSummary(20.0, 1.0), "");
 }

@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "depth_safety/depth_traits.h"
+#include "cell_model/depth_traits.h"
 
 namespace gesture_tracking
 {
@@ -58,7 +58,7 @@ PersonSegmenter::PersonSegmenter(const SegmentationConfig& config, const DepthCa
 template <typename T>
 void PersonSegmenter::collect(const cv::Mat& depth, double stamp_s)
 {
-  using Traits = depth_safety::DepthTraits<T>;
+  using Traits = cell_model::DepthTraits<T>;
   const Eigen::Matrix3f rotation = camera_.cell_T_optical.rotation().cast<float>();
   const Eigen::Vector3f origin = camera_.cell_T_optical.translation().cast<float>();
   const float fx = static_cast<float>(camera_.fx), fy = static_cast<float>(camera_.fy);

@@ -39,6 +39,7 @@
 
 #include "robot_interface/rws_client.h"
 #include "robot_interface/speed_override.h"
+#include "safety_channel/ros_node.h"
 #include "safety_channel/ros_channel.h"
 #include "safety_channel/ros_params.h"
 
@@ -47,7 +48,7 @@ namespace robot_interface
 namespace
 {
 
-double steadyNow() { return ros::SteadyTime::now().toSec(); }
+using safety_channel::steadyNow;
 
 std::string readSecret(const std::string& path)
 {

@@ -42,36 +42,6 @@ bool isCollaborative(Phase phase)
   return phase == Phase::SO || phase == Phase::QA || phase == Phase::MF;
 }
 
-namespace
-{
-struct CommandNames
-{
-  const char* name;  ///< for people
-  const char* key;   ///< for configuration files
-};
-constexpr std::array<CommandNames, kCommands> kCommandNames{ {
-    { "activate communication", "activate_communication" },
-    { "deactivate communication", "deactivate_communication" },
-    { "start motion", "start_motion" },
-    { "stop motion", "stop_motion" },
-    { "speed limitation on", "speed_limit_on" },
-    { "speed limitation off", "speed_limit_off" },
-    { "request to enter", "request_enter" },
-} };
-}  // namespace
-
-const char* commandName(Command command)
-{
-  const auto i = static_cast<std::size_t>(command);
-  return i < kCommands ? kCommandNames[i].name : "unknown";
-}
-
-const char* commandKey(Command command)
-{
-  const auto i = static_cast<std::size_t>(command);
-  return i < kCommands ? kCommandNames[i].key : "unknown";
-}
-
 void SafetyConfig::validate() const
 {
   if (!(d_min_m > 0.0 && d_min_m < d_max_m))

@@ -55,7 +55,7 @@ std::vector<Eigen::Vector3d> clipToSlab(const std::array<Eigen::Vector3d, 3>& tr
 
 }  // namespace
 
-CellReference::CellReference(const cell_model::CellModel& model, const depth_safety::RobotParts& robot,
+CellReference::CellReference(const cell_model::CellModel& model, const cell_model::RobotParts& robot,
                              const ReferenceConfig& config)
   : config_(config), robot_(robot), model_(model)
 {
@@ -75,7 +75,7 @@ CellReference::CellReference(const cell_model::CellModel& model, const depth_saf
   {
     const std::string& link = shapes_[i].link;
     if (!moving.count(link))
-      moving[link] = !depth_safety::jointsMoving(model_, { link }).empty();
+      moving[link] = !cell_model::jointsMoving(model_, { link }).empty();
     (moving[link] ? moving_shapes_ : static_shapes_).push_back(i);
   }
   const int cols = static_cast<int>(std::ceil((config_.max_xy.x() - config_.min_xy.x()) / config_.resolution_m));

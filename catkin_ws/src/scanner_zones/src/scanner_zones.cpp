@@ -198,14 +198,14 @@ ScannerZonesConfig parseScannerZonesConfig(const std::string& yaml_text)
 
 struct ScannerZones::ScannerState
 {
-  explicit ScannerState(const depth_safety::HealthConfig& health) : monitor(health) {}
-  depth_safety::SensorHealthMonitor monitor;
+  explicit ScannerState(const cell_model::HealthConfig& health) : monitor(health) {}
+  cell_model::SensorHealthMonitor monitor;
   ScanPoints points;
   double stamp_s = 0.0;
   bool has_points = false;
 };
 
-ScannerZones::ScannerZones(const cell_model::CellModel& model, const depth_safety::RobotParts& robot,
+ScannerZones::ScannerZones(const cell_model::CellModel& model, const cell_model::RobotParts& robot,
                            const ScannerZonesConfig& config, const std::vector<ScannerConfig>& scanners)
   : config_(config), scanners_(scanners), tracker_(config.tracking)
 {
@@ -242,7 +242,7 @@ void ScannerZones::onScan(std::size_t index, double stamp_s, double arrival_s, c
   s.stamp_s = stamp_s;
   s.has_points = true;
   s.monitor.onFrame(stamp_s, arrival_s, s.points.invalid, ranges.size(),
-                    depth_safety::contentHash(reinterpret_cast<const std::uint8_t*>(ranges.data()), ranges.size() * sizeof(float)));
+                    cell_model::contentHash(reinterpret_cast<const std::uint8_t*>(ranges.data()), ranges.size() * sizeof(float)));
 }
 
 void ScannerZones::onBadScan(std::size_t index, double arrival_s, const std::string& why)

@@ -109,7 +109,7 @@ inline RunReport runScenario(const std::string& scenario_path, double match_radi
 
   const ScannerZonesConfig config = cellConfig();
   const cell_model::CellModel& model = cellModel();
-  const depth_safety::RobotParts robot(model, model.subtreeLinks("track_carriage"), cell_sim::shippedTools(), "tool_mount");
+  const cell_model::RobotParts robot(model, model.subtreeLinks("track_carriage"), cell_sim::shippedTools(), "tool_mount");
   const CellScanners cell = cellScanners(sensors, config);
   const std::vector<ScannerConfig>& scanners = cell.scanners;
   const std::map<std::string, std::size_t>& index = cell.index;

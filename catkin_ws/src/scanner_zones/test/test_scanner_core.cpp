@@ -76,7 +76,7 @@ std::vector<float> scanOf(const ScannerConfig& s, const Eigen::Vector2d& origin,
 struct Mini
 {
   cell_model::CellModel model = cell_model::CellModel::fromString(kUrdf);
-  depth_safety::RobotParts robot{ model, { "carriage" }, {}, "carriage" };
+  cell_model::RobotParts robot{ model, { "carriage" }, {}, "carriage" };
   ScannerZonesConfig config = parseScannerZonesConfig(kConfig);
   Eigen::Isometry3d pose = Eigen::Isometry3d(Eigen::Translation3d(-1.9, 1.4, 0.5));
 };
@@ -260,7 +260,7 @@ TEST(CellReference, ADescriptionWhoseRootIsNotTheCellIsPlacedByItsRootPose)
 </robot>)";
   const cell_model::CellModel model = cell_model::CellModel::fromString(kMoved);
   ASSERT_EQ(model.rootLink(), "base");
-  const depth_safety::RobotParts robot{ model, { "carriage" }, {}, "carriage" };
+  const cell_model::RobotParts robot{ model, { "carriage" }, {}, "carriage" };
   Mini m;
   CellReference ref(model, robot, m.config.reference);
   const Eigen::Isometry3d cell_T_base = Eigen::Translation3d(0.7, 0.4, 0.0) * Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ());

@@ -3,6 +3,11 @@
        given manager): /<camera>/<image_topic> + /<camera>/<info_topic> in,
        /<camera>/depth/image_raw + /<camera>/depth/camera_info out, stamps moved back by
        stamp_offset_s; a distorted image on an input that must be rectified is refused. -->
+  <!-- The loaders of these nodelets only load them and wait: under /use_sim_time each would
+       otherwise take /clock at the data's rate (200 Hz) and wake for nothing (README, "Distance in depth space",
+       "Fewer wake-ups"). A nodelet loaded this way never uses /clock itself (the manager's time
+       is the process's). -->
+  <remap from="/clock" to="/clock_unused_by_nodelet_loaders"/>
   <arg name="camera" default="kinect_inner_left" doc="camera name (the driver's base_name)"/>
   <arg name="manager" default="cell_manager" doc="nodelet manager to load into"/>
   <arg name="image_topic" default="sd/image_depth_rect" doc="the driver's depth image, under /{camera}/"/>

@@ -5,6 +5,11 @@
        consumer), the driver's status to /robot/status, the PLC's cell I/O and safe I/O to
        /cell/io and /cell/safe_io (robot_interface/Relay); each depth camera's driver topics
        through depth_safety/DepthInput (include/depth_input.launch). Arguments: hardware.launch's. -->
+  <!-- The loaders of these nodelets only load them and wait: under /use_sim_time each would
+       otherwise take /clock at the data's rate (200 Hz) and wake for nothing (README, "Distance in depth space",
+       "Fewer wake-ups"). A nodelet loaded this way never uses /clock itself (the manager's time
+       is the process's). -->
+  <remap from="/clock" to="/clock_unused_by_nodelet_loaders"/>
   <arg name="manager" default="cell_manager"/>
   <arg name="filtering" default="true"/>
   <arg name="gestures" default="false"/>

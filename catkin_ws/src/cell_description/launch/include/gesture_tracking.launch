@@ -6,6 +6,11 @@
        /gestures/<camera>/people_telegram, and the commander takes the people only from those
        (each camera's tracker by its nodelet name, ~tracker_senders) and sends its commands on
        safety/command_telegram. Parameters: config/gesture_tracking.yaml. -->
+  <!-- The loaders of these nodelets only load them and wait: under /use_sim_time each would
+       otherwise take /clock at the data's rate (200 Hz) and wake for nothing (README, "Distance in depth space",
+       "Fewer wake-ups"). A nodelet loaded this way never uses /clock itself (the manager's time
+       is the process's). -->
+  <remap from="/clock" to="/clock_unused_by_nodelet_loaders"/>
   <arg name="manager" default="cell_manager" doc="nodelet manager to load into"/>
   <arg name="config" default="$(find cell_description)/config/gesture_tracking.yaml" doc="tracking and gesture parameters"/>
   <arg name="key_file" default="$(optenv CELL_KEY_FILE)" doc="the cell's safety key (a file only the cell's user can read)"/>

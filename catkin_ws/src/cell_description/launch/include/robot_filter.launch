@@ -9,6 +9,11 @@
        camera_pipeline:=combined loads the three as one nodelet, depth_safety/CameraPipeline (the
        same topics, parameters and checks; a frame goes from the render to the distance in one
        callback instead of through three queues). -->
+  <!-- The loaders of these nodelets only load them and wait: under /use_sim_time each would
+       otherwise take /clock at the data's rate (200 Hz) and wake for nothing (README, "Distance in depth space",
+       "Fewer wake-ups"). A nodelet loaded this way never uses /clock itself (the manager's time
+       is the process's). -->
+  <remap from="/clock" to="/clock_unused_by_nodelet_loaders"/>
   <arg name="camera" default="kinect_inner_left" doc="camera name"/>
   <arg name="manager" default="cell_manager" doc="nodelet manager to load into"/>
   <arg name="config" default="$(find cell_description)/config/depth_safety.yaml" doc="pipeline parameters"/>

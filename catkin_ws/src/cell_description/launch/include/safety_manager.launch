@@ -5,6 +5,11 @@
        scanner_zones/state_telegram, safety/command_telegram, safety/request_telegram in;
        safety/speed_telegram, robot/request_telegram, safety/phase_telegram out. Plain (display,
        logs, tests): safety/speed_command, safety/state, safety/events, safety/phase. -->
+  <!-- The loaders of these nodelets only load them and wait: under /use_sim_time each would
+       otherwise take /clock at the data's rate (200 Hz) and wake for nothing (README, "Distance in depth space",
+       "Fewer wake-ups"). A nodelet loaded this way never uses /clock itself (the manager's time
+       is the process's). -->
+  <remap from="/clock" to="/clock_unused_by_nodelet_loaders"/>
   <arg name="manager" default="cell_manager" doc="nodelet manager to load into"/>
   <arg name="config" default="$(find cell_description)/config/safety_manager.yaml" doc="rules and watchdogs"/>
   <arg name="key_file" default="$(optenv CELL_KEY_FILE)" doc="the cell's safety key (a file only the cell's user can read)"/>

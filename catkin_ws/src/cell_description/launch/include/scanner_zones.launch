@@ -5,6 +5,11 @@
        <scanner>/health; black channel (the cell's key): scanner_zones/state_telegram out (what
        the safety manager acts on), safety/phase_telegram in (the phase, only from the safety
        manager: it chooses the zone bank). -->
+  <!-- The loaders of these nodelets only load them and wait: under /use_sim_time each would
+       otherwise take /clock at the data's rate (200 Hz) and wake for nothing (README, "Distance in depth space",
+       "Fewer wake-ups"). A nodelet loaded this way never uses /clock itself (the manager's time
+       is the process's). -->
+  <remap from="/clock" to="/clock_unused_by_nodelet_loaders"/>
   <arg name="manager" default="cell_manager" doc="nodelet manager to load into"/>
   <arg name="config" default="$(find cell_description)/config/scanner_zones.yaml" doc="zones and detection parameters"/>
   <arg name="key_file" default="$(optenv CELL_KEY_FILE)" doc="the cell's safety key (a file only the cell's user can read)"/>

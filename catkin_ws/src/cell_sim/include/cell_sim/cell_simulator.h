@@ -28,7 +28,7 @@ struct CameraConfig
 {
   std::string name;
   std::string role;  ///< inner or outer
-  CameraIntrinsics intrinsics;
+  cell_model::PinholeIntrinsics intrinsics;
   double rate_hz = 30.0;
   double min_range_m = 0.5, max_range_m = 4.5;
 };

@@ -6,6 +6,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "cell_model/pinhole.h"
+
 namespace cell_sim
 {
 
@@ -41,17 +43,10 @@ struct DepthNoiseConfig
 /// sigma_z in metres at depth z (m) and incidence angle theta (rad, clamped below pi/2).
 double kinectAxialSigma(double z_m, double theta_rad);
 
-/// Intrinsics of the camera the model runs on (needed for the incidence angle).
-struct CameraIntrinsics
-{
-  int width = 0, height = 0;
-  double fx = 0, fy = 0, cx = 0, cy = 0;
-};
-
 class DepthNoiseModel
 {
 public:
-  DepthNoiseModel(const DepthNoiseConfig& config, const CameraIntrinsics& intrinsics, std::uint64_t seed);
+  DepthNoiseModel(const DepthNoiseConfig& config, const cell_model::PinholeIntrinsics& intrinsics, std::uint64_t seed);
   /// ideal: CV_32FC1 metres, 0 = no surface. out: CV_32FC1 metres with 0 for invalid pixels
   /// (out of range, flying pixels at discontinuities, grazing angles, no surface).
   void apply(const cv::Mat& ideal, cv::Mat& out);
@@ -84,7 +79,7 @@ private:
   void finish(const cv::Mat& ideal, cv::Mat& out, const cv::Rect& full_rect, bool use_background);
 
   DepthNoiseConfig config_;
-  CameraIntrinsics intrinsics_;
+  cell_model::PinholeIntrinsics intrinsics_;
   FastRandom random_;
   const float* normal_table_ = nullptr;  ///< FastRandom::normal()'s table
   cv::Mat jittered_, edges_, near_edge_, flying_zone_;

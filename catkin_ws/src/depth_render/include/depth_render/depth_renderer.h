@@ -14,6 +14,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "cell_model/pinhole.h"
 #include "cell_model/triangle_mesh.h"
 
 namespace depth_render
@@ -32,11 +33,8 @@ public:
 /// (column u, row v) has its centre at integer coordinates and row 0 is the top row.
 /// Surfaces are clipped at optical Z = near_m and Z = far_m: what lies nearer than near_m is not
 /// drawn (whatever is behind it shows), what lies beyond far_m is not drawn either.
-struct PinholeCamera
+struct PinholeCamera : cell_model::PinholeIntrinsics
 {
-  int width = 0;   ///< pixels
-  int height = 0;  ///< pixels
-  double fx = 0, fy = 0, cx = 0, cy = 0;  ///< pixels
   double near_m = 0.2;  ///< metres, > 0
   double far_m = 12.0;  ///< metres, > near_m
 };

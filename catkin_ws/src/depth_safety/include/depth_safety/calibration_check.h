@@ -20,7 +20,7 @@
 #include <vector>
 
 #include "depth_safety/depth_distance.h"
-#include "depth_safety/depth_traits.h"
+#include "cell_model/depth_traits.h"
 
 namespace depth_safety
 {
@@ -65,12 +65,12 @@ struct CalibrationResult
 /// 0 or NaN where nothing; robot_m: the robot's (padded) render, 0 or NaN where none, or nullptr.
 /// Model and robot images are intrinsics.width floats per row.
 CalibrationResult checkCalibration(const float* live_m, std::size_t live_step, const float* model_m, const float* robot_m,
-                                   const DepthIntrinsics& intrinsics, const CalibrationConfig& config);
+                                   const PinholeIntrinsics& intrinsics, const CalibrationConfig& config);
 
 /// The live image in any encoding of depth_traits.h (converted to metres, invalid pixels as NaN).
 template <typename T>
 CalibrationResult checkCalibration(const T* live, std::size_t live_step, const float* model_m, const float* robot_m,
-                                   const DepthIntrinsics& intrinsics, const CalibrationConfig& config)
+                                   const PinholeIntrinsics& intrinsics, const CalibrationConfig& config)
 {
   std::vector<float> metres(static_cast<std::size_t>(intrinsics.width) * intrinsics.height);
   for (int v = 0; v < intrinsics.height; ++v)
@@ -78,7 +78,7 @@ CalibrationResult checkCalibration(const T* live, std::size_t live_step, const f
     const T* row = reinterpret_cast<const T*>(reinterpret_cast<const std::uint8_t*>(live) + v * live_step);
     float* out = metres.data() + static_cast<std::size_t>(v) * intrinsics.width;
     for (int u = 0; u < intrinsics.width; ++u)
-      out[u] = DepthTraits<T>::valid(row[u]) ? DepthTraits<T>::toMetres(row[u]) : std::numeric_limits<float>::quiet_NaN();
+      out[u] = cell_model::DepthTraits<T>::valid(row[u]) ? cell_model::DepthTraits<T>::toMetres(row[u]) : std::numeric_limits<float>::quiet_NaN();
   }
   return checkCalibration(metres.data(), static_cast<std::size_t>(intrinsics.width) * sizeof(float), model_m, robot_m,
                           intrinsics, config);

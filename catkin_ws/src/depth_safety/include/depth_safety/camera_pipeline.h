@@ -44,7 +44,7 @@ struct CameraPose
 struct RenderInputs
 {
   double stamp_s = 0.0;  ///< the frame's stamp (data time)
-  DepthIntrinsics camera;
+  PinholeIntrinsics camera;
   CameraPose pose;
   cell_model::JointPositions q;  ///< every joint at the frame's instant (JointHistory::heldAt)
   std::string tool;              ///< mounted ("" none)
@@ -89,7 +89,7 @@ public:
 
   /// The inputs of the frame stamped `stamp_s`. Throws std::runtime_error naming what is missing
   /// (joints too old or never seen, the tool unknown).
-  RenderInputs frameInputs(double stamp_s, const DepthIntrinsics& camera, const CameraPose& pose) const;
+  RenderInputs frameInputs(double stamp_s, const PinholeIntrinsics& camera, const CameraPose& pose) const;
   /// The images of a frame: those made ahead when made from the same inputs, else rendered now.
   /// Notes the frame for the next one's expected stamp. Throws on a missing joint.
   RenderedFrame render(const RenderInputs& inputs);
@@ -103,7 +103,7 @@ public:
   /// calibration.period_s of data time); notes it when it is.
   bool calibrationDue(double stamp_s);
 
-  const RobotParts& parts() const { return model_.parts(); }
+  const cell_model::RobotParts& parts() const { return model_.parts(); }
   /// The renderer itself (the calibration tests render the static cell with it).
   RobotDepthModel& model() { return model_; }
   const JointHistory& joints() const { return joints_; }
@@ -159,7 +159,7 @@ struct CameraDistanceOutcome
 class DistanceStage
 {
 public:
-  DistanceStage(RobotParts parts, const DepthSafetyConfig& config);
+  DistanceStage(cell_model::RobotParts parts, const DepthSafetyConfig& config);
 
   /// A frame: `filtered` (stage 2's output), its virtual robot image and labels, and what they were
   /// rendered from. Throws std::runtime_error when the labels name no robot part or the frame's
@@ -178,19 +178,19 @@ public:
   const ObstacleImage& obstacles() const { return obstacles_; }
   const ObstacleStats& obstacleStats() const { return obstacle_stats_; }
   const std::vector<RobotPoint>& framePoints() const { return frame_points_; }
-  const RobotParts& parts() const { return parts_; }
+  const cell_model::RobotParts& parts() const { return parts_; }
   const DistanceConfig& config() const { return config_; }
 
 private:
   CameraDistanceOutcome compute(const std::vector<RobotPoint>& points, double stamp_s);
 
-  RobotParts parts_;
+  cell_model::RobotParts parts_;
   DistanceConfig config_;
   ObstacleConfig obstacle_config_;
   double max_frame_age_s_;
   bool recompute_on_joints_;
   std::unique_ptr<FastDepthDistance> fast_;
-  DepthIntrinsics intrinsics_;
+  PinholeIntrinsics intrinsics_;
   bool have_frame_ = false;
   std::string frame_problem_;
   RenderInputs frame_info_;
@@ -218,7 +218,7 @@ public:
 
   /// A frame: render (or take what was rendered ahead), filter, distance. Throws what the stages
   /// throw (the frame is then not used: the distance of later joint states says so).
-  FrameOutputs onFrame(const DepthView& real, double stamp_s, const DepthIntrinsics& camera, const CameraPose& pose);
+  FrameOutputs onFrame(const DepthView& real, double stamp_s, const PinholeIntrinsics& camera, const CameraPose& pose);
   /// The same for a frame whose inputs the caller knows (a simulator's exact joint positions).
   FrameOutputs onFrame(const DepthView& real, const RenderInputs& inputs);
   /// A joint state: into the history (throws std::invalid_argument when malformed), and the

@@ -16,7 +16,7 @@
 #include "depth_safety/distance_fusion.h"
 #include "depth_safety/robot_depth_model.h"
 #include "depth_safety/robot_filter.h"
-#include "depth_safety/sensor_health.h"
+#include "cell_model/sensor_health.h"
 
 namespace depth_safety
 {
@@ -42,7 +42,7 @@ struct DepthSafetyConfig
 
   // RobotFilter (lateral_margin_px is also the render's: it spreads the robot's silhouette).
   RobotFilterConfig filter;
-  HealthConfig health;
+  cell_model::HealthConfig health;
   double health_rate_hz = 10.0;
   /// The calibration check (RobotRender publishes the exact static cell for it, the filter runs it).
   CalibrationConfig calibration;

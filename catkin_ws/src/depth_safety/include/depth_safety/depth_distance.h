@@ -32,34 +32,14 @@
 #include <string>
 #include <vector>
 
-#include "depth_safety/depth_traits.h"
+#include "cell_model/depth_traits.h"
+#include "cell_model/pinhole.h"
 
 namespace depth_safety
 {
 
-/// Pinhole intrinsics of a depth camera (pixels): u = fx X/Z + cx, v = fy Y/Z + cy. In the paper's
-/// notation fx = f s_x, fy = f s_y.
-struct DepthIntrinsics
-{
-  int width = 0, height = 0;
-  double fx = 0, fy = 0, cx = 0, cy = 0;
-  void validate() const;  ///< throws std::invalid_argument naming the field
-};
-
-/// `to` with the pinhole of `from` (width, height, fx, fy, cx, cy), between the camera types
-/// of the pipeline (DepthIntrinsics, depth_render::PinholeCamera, the simulator's intrinsics);
-/// the rest of `to` as given.
-template <class To, class From>
-To withPinholeOf(const From& from, To to = To())
-{
-  to.width = from.width;
-  to.height = from.height;
-  to.fx = from.fx;
-  to.fy = from.fy;
-  to.cx = from.cx;
-  to.cy = from.cy;
-  return to;
-}
+/// The camera model (cell_model/pinhole.h).
+using cell_model::PinholeIntrinsics;
 
 /// One robot point in depth space. link: index of the robot link it belongs to (caller's table).
 struct RobotPoint
@@ -131,12 +111,12 @@ ObstacleImage obstaclesFromFiltered(const T* data, std::size_t step, int width, 
     float* o = &out.depth_m[static_cast<std::size_t>(v) * width];
     for (int u = 0; u < width; ++u)
     {
-      if (!DepthTraits<T>::valid(row[u]))
+      if (!cell_model::DepthTraits<T>::valid(row[u]))
       {
         invalid[static_cast<std::size_t>(v) * width + u] = 1;
         continue;
       }
-      const float d = DepthTraits<T>::toMetres(row[u]);
+      const float d = cell_model::DepthTraits<T>::toMetres(row[u]);
       o[u] = d < config.max_depth_m ? d : 0.0f;
     }
   }
@@ -157,7 +137,7 @@ std::vector<RobotPoint> robotPointsFromImage(const cv::Mat& depth_m, const cv::M
 /// link that did not move). Points whose link has no motion, or that end behind the camera, are
 /// dropped. Without re-rendering, surfaces that newly come into view are missing: used only for
 /// the small motions between two camera frames.
-void moveRobotPoints(const DepthIntrinsics& k, const std::vector<RobotPoint>& in,
+void moveRobotPoints(const PinholeIntrinsics& k, const std::vector<RobotPoint>& in,
                      const std::vector<Eigen::Isometry3f>& new_T_old, std::vector<RobotPoint>& out);
 
 enum class Occlusion
@@ -196,7 +176,7 @@ struct DistanceResult
 /// Distance of eqs. 6-7 between robot point p and obstacle pixel (u_f, v_f) at depth d_f, with
 /// the occlusion rule. Double precision; the one definition both implementations use.
 /// `effective_depth` (optional): the depth the obstacle was taken at.
-double pairDistance(const DepthIntrinsics& k, const RobotPoint& p, int u_f, int v_f, float d_f,
+double pairDistance(const PinholeIntrinsics& k, const RobotPoint& p, int u_f, int v_f, float d_f,
                     Occlusion occlusion = Occlusion::NearestOnRay, double* effective_depth = nullptr);
 
 /// The conservative surveillance window of eq. 9 for robot point p: the pixel bounding box
@@ -206,11 +186,11 @@ struct PixelWindow
 {
   int u0 = 0, u1 = -1, v0 = 0, v1 = -1;
 };
-PixelWindow surveillanceWindow(const DepthIntrinsics& k, const RobotPoint& p, double rho_m);
+PixelWindow surveillanceWindow(const PinholeIntrinsics& k, const RobotPoint& p, double rho_m);
 
 /// Reference implementation: for every robot point, every obstacle pixel of its surveillance
 /// window, eqs. 6-7. Obviously correct and slow (the benchmark's baseline).
-DistanceResult referenceDistance(const DepthIntrinsics& k, const DistanceConfig& config, const ObstacleImage& obstacles,
+DistanceResult referenceDistance(const PinholeIntrinsics& k, const DistanceConfig& config, const ObstacleImage& obstacles,
                                  const std::vector<RobotPoint>& robot);
 
 /// Fast implementation, same answer: obstacle pixels are binned once per frame into 8x8-pixel
@@ -223,7 +203,7 @@ DistanceResult referenceDistance(const DepthIntrinsics& k, const DistanceConfig&
 class FastDepthDistance
 {
 public:
-  FastDepthDistance(const DepthIntrinsics& intrinsics, const DistanceConfig& config);
+  FastDepthDistance(const PinholeIntrinsics& intrinsics, const DistanceConfig& config);
   void setObstacles(const ObstacleImage& obstacles);  ///< size must match the intrinsics
   DistanceResult compute(const std::vector<RobotPoint>& robot);
   bool hasObstacles() const { return has_frame_; }
@@ -246,7 +226,7 @@ private:
     std::vector<std::uint32_t> tiles;  ///< non-empty tiles
     std::vector<float> a0, a1, b0, b1, d0, d1, n0, n1;  ///< their boxes, SoA for the vectorised bound
   };
-  DepthIntrinsics k_;
+  PinholeIntrinsics k_;
   DistanceConfig config_;
   bool has_frame_ = false;
   std::size_t obstacle_pixels_ = 0;

@@ -12,7 +12,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "depth_safety/depth_traits.h"
+#include "cell_model/depth_traits.h"
 
 namespace depth_safety
 {
@@ -26,16 +26,16 @@ enum class DepthEncoding
 /// The encoding named `name` ("16UC1" or "32FC1"); throws std::invalid_argument naming another.
 inline DepthEncoding depthEncoding(const std::string& name)
 {
-  if (name == DepthTraits<std::uint16_t>::kEncoding)
+  if (name == cell_model::DepthTraits<std::uint16_t>::kEncoding)
     return DepthEncoding::kMillimetres16;
-  if (name == DepthTraits<float>::kEncoding)
+  if (name == cell_model::DepthTraits<float>::kEncoding)
     return DepthEncoding::kMetres32;
   throw std::invalid_argument("depth encoding '" + name + "' is neither 16UC1 nor 32FC1");
 }
 
 inline const char* toString(DepthEncoding e)
 {
-  return e == DepthEncoding::kMillimetres16 ? DepthTraits<std::uint16_t>::kEncoding : DepthTraits<float>::kEncoding;
+  return e == DepthEncoding::kMillimetres16 ? cell_model::DepthTraits<std::uint16_t>::kEncoding : cell_model::DepthTraits<float>::kEncoding;
 }
 
 inline int cvType(DepthEncoding e) { return e == DepthEncoding::kMillimetres16 ? CV_16UC1 : CV_32FC1; }

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "cell_model/cell_model.h"
+#include "cell_model/robot_parts.h"
 #include "depth_render/depth_renderer.h"
 
 namespace depth_safety
@@ -33,45 +34,6 @@ void nearestWithin(const cv::Mat& depth_m, int radius_px, cv::Mat& out);
 
 /// A mesh moved outwards along its vertex normals by `offset_m`, then scaled about its centroid.
 cell_model::TriangleMesh padMesh(const cell_model::TriangleMesh& mesh, const PaddingConfig& padding);
-
-/// The robot's parts for the depth-space pipeline: the robot links and the tools that are the
-/// robot while mounted on `mount_link`; where each part is at given joint positions. A part's
-/// index is its link label minus 1 in the virtual images (robot links first, then the tools).
-/// Cheap to copy; no rendering.
-class RobotParts
-{
-public:
-  /// Throws cell_model::ModelError when a link or the mount link is not in the description.
-  RobotParts(const cell_model::CellModel& model, const std::vector<std::string>& robot_links,
-             const std::vector<std::string>& tool_links, const std::string& mount_link);
-
-  const std::vector<std::string>& links() const { return links_; }
-  bool isTool(std::size_t part) const { return part >= robot_link_count_; }
-  /// The joints that move robot links (what `q` must hold).
-  const std::vector<std::string>& requiredJoints() const { return required_joints_; }
-  /// Throws cell_model::ModelError naming a required joint that is missing from `q` or not finite.
-  void checkJoints(const cell_model::JointPositions& q) const;
-  /// cell_T_link of every part (index as links()) at `q`: a mounted tool at the mount link, a
-  /// tool that is not mounted at its parked pose. Throws when `mounted_tool` is not a tool.
-  std::vector<Eigen::Isometry3d> poses(const cell_model::JointPositions& q, const std::string& mounted_tool) const;
-  /// new_T_old of every part in the camera's optical frame, for moveRobotPoints(): how each part
-  /// moved between two sets of poses (as from poses()); `cell_T_optical` places the camera.
-  static std::vector<Eigen::Isometry3f> motionInCamera(const std::vector<Eigen::Isometry3d>& old_poses,
-                                                       const std::vector<Eigen::Isometry3d>& new_poses,
-                                                       const Eigen::Isometry3d& cell_T_optical);
-  const cell_model::CellModel& model() const { return model_; }
-  const std::string& mountLink() const { return mount_link_; }
-
-private:
-  cell_model::CellModel model_;
-  std::vector<std::string> links_;
-  std::size_t robot_link_count_ = 0;
-  std::string mount_link_;
-  std::vector<std::string> required_joints_;
-};
-
-/// The joints that move any of `links` (towards the root of the description).
-std::vector<std::string> jointsMoving(const cell_model::CellModel& model, const std::vector<std::string>& links);
 
 class RobotDepthModel
 {
@@ -105,7 +67,7 @@ public:
   /// The joints that move background links (the doors).
   const std::vector<std::string>& backgroundJoints() const { return background_joints_; }
   /// The robot's parts: the meaning of the link labels.
-  const RobotParts& parts() const { return parts_info_; }
+  const cell_model::RobotParts& parts() const { return parts_info_; }
 
 private:
   struct Part
@@ -115,7 +77,7 @@ private:
     depth_render::MeshId mesh;
     Eigen::Isometry3d origin;
   };
-  RobotParts parts_info_;
+  cell_model::RobotParts parts_info_;
   std::vector<Part> parts_;          // robot and tool meshes (padded)
   std::vector<Part> background_;     // static links (unpadded)
   std::vector<Part> parked_tools_;   // tools in the background when not mounted (unpadded)

@@ -8,7 +8,7 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "depth_safety/depth_traits.h"
+#include "cell_model/depth_traits.h"
 
 namespace depth_safety
 {
@@ -47,7 +47,7 @@ RobotFilterStats filterRobot(const T* real, std::size_t real_step, const float* 
                              int width, int height, const RobotFilterConfig& config, T* out, std::size_t out_step,
                              const float* background_m = nullptr, std::size_t background_step = 0)
 {
-  using Traits = DepthTraits<T>;
+  using Traits = cell_model::DepthTraits<T>;
   RobotFilterStats stats;
   const T max_value = Traits::fromMetres(config.max_depth_m);
   for (int v = 0; v < height; ++v)

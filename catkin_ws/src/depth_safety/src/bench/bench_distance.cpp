@@ -164,7 +164,7 @@ int main(int argc, char** argv)
           if (name == frame.camera || !other.has_frame)
             continue;
           const auto m0 = Clock::now();
-          const auto motion = RobotParts::motionInCamera(other.frame_poses, cam.frame_poses, other.pipeline->pose);
+          const auto motion = cell_model::RobotParts::motionInCamera(other.frame_poses, cam.frame_poses, other.pipeline->pose);
           moveRobotPoints(other.pipeline->intrinsics, other.pipeline->robot, motion, moved);
           const DistanceResult o = other.fast->compute(moved);
           moved_ms.push_back(ms(m0, Clock::now()));

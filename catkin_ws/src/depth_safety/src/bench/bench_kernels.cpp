@@ -50,7 +50,7 @@ struct Frame
 
 struct Frames
 {
-  DepthIntrinsics intrinsics;
+  PinholeIntrinsics intrinsics;
   RobotFilterConfig filter;
   ObstacleConfig obstacle_config;
   DistanceConfig distance;
@@ -87,7 +87,7 @@ const Frames& frames()
       if (waiting && !step.joint_states.empty())
       {
         const auto now_poses = pipeline.model.parts().poses(q, scenario.robot.tool);
-        waiting->motion = RobotParts::motionInCamera(frame_poses, now_poses, pipeline.pose);
+        waiting->motion = cell_model::RobotParts::motionInCamera(frame_poses, now_poses, pipeline.pose);
         waiting = nullptr;
       }
       for (const auto& frame : step.depth_frames)
@@ -215,14 +215,14 @@ void BM_Reprojection(benchmark::State& state)
 }
 
 #ifdef CELL_HAVE_PCL
-Eigen::Vector3f backProject(const DepthIntrinsics& k, float u, float v, float z)
+Eigen::Vector3f backProject(const PinholeIntrinsics& k, float u, float v, float z)
 {
   return { static_cast<float>((u - k.cx) * z / k.fx), static_cast<float>((v - k.cy) * z / k.fy), z };
 }
 
 // What a ROS user would write: the obstacle pixels as a point cloud, a KD-tree over it, the
 // nearest obstacle of every robot point; the minimum is the distance (no occlusion rule, no rho).
-double kdTreeDistance(const DepthIntrinsics& k, const Frame& fr)
+double kdTreeDistance(const PinholeIntrinsics& k, const Frame& fr)
 {
   pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
   cloud->reserve(fr.obstacles.depth_m.size() / 8);

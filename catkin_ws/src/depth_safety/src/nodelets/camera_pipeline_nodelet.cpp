@@ -5,7 +5,8 @@
 // frame goes from the render to the filter and to the distance in the one callback that
 // rendered it, instead of through three queues and three synchronisers. What it publishes is
 // what the three publish (each output zero-copy, published before it is handed on, read only
-// after), so rviz, the fusion, the latency probe and the recordings see no difference.
+// after), so rviz, the fusion, the latency probe and the recordings see no difference. One
+// joint-state subscription serves the render and the distance (the render passes each on).
 // launch/include/robot_filter.launch combined:=true loads it in place of the three.
 #include <ros/ros.h>
 #include <nodelet/nodelet.h>
@@ -29,7 +30,7 @@ class CameraPipelineNodelet : public nodelet::Nodelet
         readDepthNodeletConfig(pnh, getName(), hash, [&](cell_model::ConfigReader& r) { readCameraKeys(r, camera, optical_frame); });
     // Built downstream first: each part hands its output to the next.
     distance_ = std::make_unique<DistanceNode>(nh, ros::NodeHandle(pnh, "distance"), getName() + "/distance", config, hash, camera,
-                                               optical_frame, false);
+                                               optical_frame, false, false);
     filter_ = std::make_unique<RobotFilterNode>(nh, ros::NodeHandle(pnh, "filter"), getName() + "/filter", config, hash, camera,
                                                 optical_frame, false, [this](const sensor_msgs::ImageConstPtr& filtered) {
                                                   distance_->onFrame(filtered, current_.robot, current_.labels, current_.render_info);
@@ -41,7 +42,8 @@ class CameraPipelineNodelet : public nodelet::Nodelet
                                                   current_ = out;  // for the filter's sink, in this same call
                                                   filter_->onPair(out.image, out.nearest, out.background);
                                                   current_ = RenderOutputs();
-                                                });
+                                                },
+                                                [this](const sensor_msgs::JointStateConstPtr& joints) { distance_->onJointState(joints); });
   }
 
   // Destroyed upstream first: nothing is handed to a part that is gone.

@@ -31,7 +31,7 @@
 #include <memory>
 #include <mutex>
 
-#include "depth_safety/input_checks.h"
+#include "cell_model/input_checks.h"
 #include "nodelet_common.h"
 
 namespace depth_safety
@@ -63,7 +63,7 @@ private:
     {
       failStartup(getName(), e.what());
     }
-    faults_ = InputFaults({ kFrame });
+    faults_ = cell_model::InputFaults({ kFrame });
     image_pub_ = nh.advertise<sensor_msgs::Image>(camera_ + "/depth/image_raw", 5);
     info_pub_ = nh.advertise<sensor_msgs::CameraInfo>(camera_ + "/depth/camera_info", 5);
     updater_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());
@@ -97,15 +97,15 @@ private:
       status.summary(diagnostic_msgs::DiagnosticStatus::ERROR, "frames refused: " + recent.front());
     status.add("rectified", rectified_ ? "true" : "false");
     status.add("stamp offset (s)", stamp_offset_s_);
-    addInputFaults(status, faults_);
+    cell_model::addInputFaults(status, faults_);
   }
 
   void onFrame(const sensor_msgs::ImageConstPtr& image, const sensor_msgs::CameraInfoConstPtr& info)
   {
     try
     {
-      CameraInfoFields fields;
-      std::string problem = adaptDriverCameraInfo(cameraInfoFields(*info), rectified_, fields);
+      cell_model::CameraInfoFields fields;
+      std::string problem = cell_model::adaptDriverCameraInfo(cell_model::cameraInfoFields(*info), rectified_, fields);
       const double stamp = image->header.stamp.toSec() - stamp_offset_s_;
       if (problem.empty() && !(stamp > 0.0))
         problem = "stamp " + std::to_string(image->header.stamp.toSec()) + " s less the offset is not after time 0";
@@ -116,7 +116,7 @@ private:
         NODELET_ERROR_THROTTLE(1.0, "depth input for %s: frame refused: %s", camera_.c_str(), problem.c_str());
         return;
       }
-      const bool same_info = fields.K == cameraInfoFields(*info).K && fields.D == cameraInfoFields(*info).D;
+      const bool same_info = fields.K == cell_model::cameraInfoFields(*info).K && fields.D == cell_model::cameraInfoFields(*info).D;
       if (stamp_offset_s_ == 0.0 && same_info)
       {
         info_pub_.publish(info);  // the driver's own messages: nothing to change
@@ -158,7 +158,7 @@ private:
   bool rectified_ = false;
   double stamp_offset_s_ = 0.0;
   std::mutex mutex_;
-  InputFaults faults_;
+  cell_model::InputFaults faults_;
   ros::Publisher image_pub_, info_pub_;
   message_filters::Subscriber<sensor_msgs::Image> image_sub_;
   message_filters::Subscriber<sensor_msgs::CameraInfo> info_sub_;

@@ -41,7 +41,7 @@
 #include <safety_channel/ros_channel.h>
 
 #include "depth_safety/distance_fusion.h"
-#include "depth_safety/input_checks.h"
+#include "cell_model/input_checks.h"
 
 #include "nodelet_common.h"
 #include "safety_channel/ros_diagnostics.h"
@@ -125,13 +125,18 @@ private:
       inputs.push_back(camera + "/distance");
       inputs.push_back(camera + "/health");
     }
-    faults_ = InputFaults(inputs);
-    status_stamps_ = StampCheck(max_future, std::numeric_limits<double>::infinity(), true);  // only its speed is used
+    faults_ = cell_model::InputFaults(inputs);
+    status_stamps_ = cell_model::StampCheck(max_future, std::numeric_limits<double>::infinity(), true);  // only its speed is used
     pub_ = nh.advertise<cell_msgs::FusedDistance>("depth_safety/distance", 50);
     updater_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());  // before the subscriptions: the callbacks tick output_diag_; statuses under this nodelet's name, not the manager's
     output_diag_ = std::make_unique<safety_channel::OutputDiagnostic>(*updater_, "depth_safety/distance", min_rate, 5000.0, 0.5);
     telegram_.start(nh, "depth_safety/distance_telegram", getName(), key, receiver);
-    markers_pub_ = nh.advertise<visualization_msgs::MarkerArray>("depth_safety/markers", 2);
+    // The markers take their colours from the safety manager's thresholds in safety/state, which
+    // comes at the rate of the manager's evaluations (hundreds a second): subscribed only while
+    // someone (rviz) watches the markers. Not a safety input.
+    const ros::SubscriberStatusCallback watch_markers = [this](const ros::SingleSubscriberPublisher&) { watchMarkers(); };
+    markers_pub_ = nh.advertise<visualization_msgs::MarkerArray>("depth_safety/markers", 2, watch_markers, watch_markers);
+    nh_ = nh;
     for (std::size_t i = 0; i < c.cameras.size(); ++i)
     {
       // Never lazy: the fusion is on the safety path.
@@ -144,13 +149,6 @@ private:
       subs_.push_back(nh.subscribe<cell_msgs::SensorHealth>(c.cameras[i] + "/health", 10, on_health));
     }
     subs_.push_back(nh.subscribe("robot/status", 10, &DistanceFusionNodelet::onStatus, this));
-    // For the markers' colours only: the thresholds are the safety manager's.
-    boost::function<void(const cell_msgs::SafetyStateConstPtr&)> on_state = [this](const cell_msgs::SafetyStateConstPtr& m) {
-      std::lock_guard<std::mutex> lock(mutex_);
-      display_d_min_m_ = m->d_min_m;
-      display_d_max_m_ = m->d_max_m;
-    };
-    subs_.push_back(nh.subscribe<cell_msgs::SafetyState>("safety/state", 2, on_state));
     updater_->setHardwareID("inner cameras");
     updater_->add("depth distance fusion", this, &DistanceFusionNodelet::diagnose);
     timer_ = nh.createSteadyTimer(ros::WallDuration(1.0 / min_rate), [this](const ros::SteadyTimerEvent&) { onTimer(); });
@@ -177,9 +175,9 @@ private:
       return "names camera '" + m.camera + "'";
     if (!m.valid)
       return distance_stamps_[camera].check(m.header.stamp.toSec(), ros::Time::now().toSec());
-    std::string problem = checkFrame(m.header.frame_id, fixed_frame_);
+    std::string problem = cell_model::checkFrame(m.header.frame_id, fixed_frame_);
     if (problem.empty())
-      problem = checkFrame(m.frame_id, optical_frames_[camera]);
+      problem = cell_model::checkFrame(m.frame_id, optical_frames_[camera]);
     if (!problem.empty())
       return problem;
     if (m.source != cell_msgs::CameraDistance::SOURCE_FRAME && m.source != cell_msgs::CameraDistance::SOURCE_JOINT_STATE)
@@ -453,6 +451,25 @@ private:
     markers_pub_.publish(array);
   }
 
+  // safety/state while the markers have subscribers (their colours only: the thresholds are the
+  // safety manager's).
+  void watchMarkers()
+  {
+    std::lock_guard<std::mutex> lock(state_sub_mutex_);
+    const bool watched = markers_pub_.getNumSubscribers() > 0;
+    if (watched && !state_sub_)
+    {
+      boost::function<void(const cell_msgs::SafetyStateConstPtr&)> on_state = [this](const cell_msgs::SafetyStateConstPtr& m) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        display_d_min_m_ = m->d_min_m;
+        display_d_max_m_ = m->d_max_m;
+      };
+      state_sub_ = nh_.subscribe<cell_msgs::SafetyState>("safety/state", 2, on_state);
+    }
+    else if (!watched && state_sub_)
+      state_sub_.shutdown();
+  }
+
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat)
   {
     // Called from onTimer with mutex_ held.
@@ -471,7 +488,7 @@ private:
     for (std::size_t i = 0; i < fusion_->config().cameras.size(); ++i)
       stat.add(fusion_->config().cameras[i] + ": jumps explained by occlusion", fusion_->occlusionJumps(i));
     stat.add("telegrams (" + telegram_.topic() + ")", telegram_.status());
-    addInputFaults(stat, faults_);
+    cell_model::addInputFaults(stat, faults_);
     const std::string summary = faults_.recentSummary(steadyNow(), kRecentFaultS);
     if (!summary.empty() && last_.valid)
       stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, summary);
@@ -489,6 +506,9 @@ private:
   ros::Publisher pub_, markers_pub_;
   safety_channel::TelegramPublisher<cell_msgs::FusedDistance> telegram_;
   std::vector<ros::Subscriber> subs_;
+  ros::NodeHandle nh_;
+  std::mutex state_sub_mutex_;  // guards state_sub_
+  ros::Subscriber state_sub_;   // safety/state, while the markers are watched
   std::unique_ptr<diagnostic_updater::Updater> updater_;
   std::unique_ptr<safety_channel::OutputDiagnostic> output_diag_;
   ros::SteadyTimer timer_;
@@ -498,10 +518,10 @@ private:
   std::vector<ros::Time> frame_stamps_;
   ros::Time last_stamp_;
   double last_publish_steady_ = 0.0, last_marker_steady_ = 0.0;
-  std::vector<StampCheck> distance_stamps_, health_stamps_;  // per camera
-  StampCheck status_stamps_;
+  std::vector<cell_model::StampCheck> distance_stamps_, health_stamps_;  // per camera
+  cell_model::StampCheck status_stamps_;
   std::string status_problem_;
-  InputFaults faults_;
+  cell_model::InputFaults faults_;
 };
 
 }  // namespace depth_safety

@@ -35,7 +35,7 @@
 #include <mutex>
 
 #include "depth_safety/camera_pipeline.h"
-#include "depth_safety/input_checks.h"
+#include "cell_model/input_checks.h"
 #include "depth_safety/render_info.h"
 
 #include "nodelet_common.h"
@@ -46,36 +46,38 @@ namespace depth_safety
 /// The ROS side of DistanceStage for one camera (the Distance nodelet, or a part of the combined
 /// CameraPipeline nodelet). Standalone (`subscribe_frames`), it takes a frame's filtered image,
 /// robot image, labels and render info from their topics; in the combined nodelet it is handed
-/// them (onFrame). It always subscribes to the joint states.
+/// them (onFrame), and the joint states too (onJointState: the render's subscription passes
+/// each on), unless `subscribe_joints`.
 class DistanceNode
 {
 public:
   DistanceNode(ros::NodeHandle nh, ros::NodeHandle pnh, const std::string& name, const DepthSafetyConfig& config,
-               const std::string& config_hash, const std::string& camera, const std::string& optical_frame, bool subscribe_frames)
+               const std::string& config_hash, const std::string& camera, const std::string& optical_frame, bool subscribe_frames,
+               bool subscribe_joints = true)
     : name_(name), camera_(camera), optical_frame_(optical_frame), config_hash_(config_hash)
   {
-    init(nh, pnh, config, subscribe_frames);
+    init(nh, pnh, config, subscribe_frames, subscribe_joints);
   }
 
 private:
-  void init(ros::NodeHandle& nh, ros::NodeHandle& pnh, const DepthSafetyConfig& config, bool subscribe_frames)
+  void init(ros::NodeHandle& nh, ros::NodeHandle& pnh, const DepthSafetyConfig& config, bool subscribe_frames, bool subscribe_joints)
   {
     std::string description;
     fixed_frame_ = config.fixed_frame;
     const double max_future = config.max_future_stamp_s;
-    frame_stamps_ = StampCheck(max_future);
+    frame_stamps_ = cell_model::StampCheck(max_future);
     // Joint states come from several publishers (robot driver, door PLC), each with its own
     // stamps: the history orders them per joint (a joint going back starts its series afresh).
-    joint_stamps_ = StampCheck(max_future);
+    joint_stamps_ = cell_model::StampCheck(max_future);
     joints_.setMaxHold(config.joint_max_hold_s);
-    faults_ = InputFaults({ kFrame, kJoints });
+    faults_ = cell_model::InputFaults({ kFrame, kJoints });
     if (!nh.getParam("robot_description", description))
       fail("parameter /robot_description is missing");
     try
     {
       const auto model = cell_model::CellModel::fromString(description);
       stage_ = std::make_unique<DistanceStage>(
-          RobotParts(model, model.subtreeLinks(config.robot_root_link), config.tools, config.tool_mount_link), config);
+          cell_model::RobotParts(model, model.subtreeLinks(config.robot_root_link), config.tools, config.tool_mount_link), config);
     }
     catch (const std::exception& e)
     {
@@ -84,7 +86,8 @@ private:
     pub_ = nh.advertise<cell_msgs::CameraDistance>(camera_ + "/distance", 20);
     updater_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, name_);  // before the subscriptions: the callbacks tick output_diag_; statuses under this nodelet's name, not the manager's
     output_diag_ = std::make_unique<safety_channel::OutputDiagnostic>(*updater_, camera_ + "/distance", 20.0, 2000.0, 0.5);
-    joint_sub_ = nh.subscribe("joint_states", 400, &DistanceNode::onJointState, this, ros::TransportHints().tcpNoDelay());
+    if (subscribe_joints)
+      joint_sub_ = nh.subscribe("joint_states", 400, &DistanceNode::onJointState, this, ros::TransportHints().tcpNoDelay());
     if (subscribe_frames)
     {
       filtered_sub_.subscribe(nh, camera_ + "/filtered_depth/image", 5);
@@ -129,7 +132,7 @@ private:
                      stage_->frameProblem().empty() ? "no depth frame yet" : "last frame not usable: " + stage_->frameProblem());
     else
       status.summary(diagnostic_msgs::DiagnosticStatus::OK, "computing");
-    addInputFaults(status, faults_);
+    cell_model::addInputFaults(status, faults_);
   }
 
   // A rejected input: counted and logged (throttled). Caller holds mutex_.
@@ -149,17 +152,17 @@ private:
     const char* encodings[] = { "", "32FC1", "16UC1" };
     for (int i = 0; i < 3; ++i)
     {
-      std::string problem = checkImage(imageLayout(*images[i].first), encodings[i]);
+      std::string problem = cell_model::checkImage(cell_model::imageLayout(*images[i].first), encodings[i]);
       if (problem.empty())
-        problem = checkFrame(images[i].first->header.frame_id, optical_frame_);
+        problem = cell_model::checkFrame(images[i].first->header.frame_id, optical_frame_);
       if (problem.empty() && (images[i].first->width != filtered.width || images[i].first->height != filtered.height))
         problem = "its size differs from the filtered image's";
       if (!problem.empty())
         return std::string(images[i].second) + ": " + problem;
     }
-    std::string problem = checkRenderInfo(info, kMaxImageSide);
+    std::string problem = checkRenderInfo(info, cell_model::kMaxImageSide);
     if (problem.empty())
-      problem = checkFrame(info.header.frame_id, optical_frame_);
+      problem = cell_model::checkFrame(info.header.frame_id, optical_frame_);
     if (problem.empty() && info.fixed_frame != fixed_frame_)
       problem = "render info: the fixed frame is '" + info.fixed_frame + "', not '" + fixed_frame_ + "'";
     if (problem.empty() && (info.width != filtered.width || info.height != filtered.height))
@@ -227,6 +230,8 @@ private:
     }
   }
 
+public:
+  // A joint state: its distance at once, from the last frame (eq. 10 at the joint states' rate).
   void onJointState(const sensor_msgs::JointStateConstPtr& msg)
   {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -266,6 +271,7 @@ private:
     }
   }
 
+private:
   cell_msgs::CameraDistancePtr newMessage(const ros::Time& stamp, std::uint8_t source) const
   {
     cell_msgs::CameraDistancePtr out(new cell_msgs::CameraDistance);
@@ -340,8 +346,8 @@ private:
   ros::Time frame_stamp_;
   std::string frame_id_;
   ros::Time last_joint_stamp_;
-  StampCheck frame_stamps_, joint_stamps_;
-  InputFaults faults_;
+  cell_model::StampCheck frame_stamps_, joint_stamps_;
+  cell_model::InputFaults faults_;
 };
 
 }  // namespace depth_safety

@@ -1,5 +1,6 @@
-// What the depth_safety nodelets share: refusing to start, feeding joint states to a history, and
-// the views of an image message's pixels.
+// What the depth_safety nodelets share: their configuration, feeding joint states to a history,
+// and the views of an image message's pixels (steady time, guarded callbacks and refusing to
+// start: safety_channel/ros_node.h, as every node of the cell).
 // (Their parameters: depth_safety/config.h.)
 #pragma once
 
@@ -17,46 +18,18 @@
 #include "depth_safety/camera_pipeline.h"
 #include "depth_safety/config.h"
 #include "depth_safety/depth_view.h"
-#include "depth_safety/input_checks.h"
+#include "cell_model/input_checks.h"
 #include "depth_safety/joint_history.h"
+#include "safety_channel/ros_node.h"
 #include "safety_channel/ros_params.h"
 
 namespace depth_safety
 {
 
-/// Now in steady time (s): the ages and watchdogs of the nodelets (the wall clock can step back
-/// and make stale data look fresh; data time is the data's).
-inline double steadyNow() { return ros::SteadyTime::now().toSec(); }
-
-/// Rejected inputs stay in a nodelet's diagnostics summary this long (steady s).
-constexpr double kRecentFaultS = 1.0;
-
-/// Runs f; nothing it throws leaves the callback: logged as "<who>: <what>: <why>", throttled
-/// to once a second per call site (each lambda is a type of its own, so each call site has its
-/// own throttle).
-template <class F>
-void guarded(const std::string& who, const char* what, F&& f)
-{
-  try
-  {
-    f();
-  }
-  catch (const std::exception& e)
-  {
-    ROS_ERROR_THROTTLE(1.0, "%s: %s: %s", who.c_str(), what, e.what());
-  }
-  catch (...)
-  {
-    ROS_ERROR_THROTTLE(1.0, "%s: %s: unknown exception", who.c_str(), what);
-  }
-}
-
-/// Logs why the nodelet `name` cannot start and throws (the manager then refuses to load it).
-[[noreturn]] inline void failStartup(const std::string& name, const std::string& why)
-{
-  ROS_FATAL("%s: %s", name.c_str(), why.c_str());
-  throw std::runtime_error(why);
-}
+using safety_channel::failStartup;
+using safety_channel::guarded;
+using safety_channel::kRecentFaultS;
+using safety_channel::steadyNow;
 
 /// The start of every depth nodelet: config/depth_safety.yaml whole (depth_safety/config.h), the
 /// nodelet's own launch-given keys (`own`), no unknown key; logs the effective configuration and
@@ -132,9 +105,9 @@ inline cv::Mat matOf(const sensor_msgs::Image& m, int cv_type)
 /// A joint state checked (checkJointState, its stamp against `stamps` and the clock) and added
 /// to `target` (a JointHistory or a RenderStage): "" when it went in, else why not.
 template <class Target>
-std::string acceptJointState(Target& target, StampCheck& stamps, const sensor_msgs::JointState& msg)
+std::string acceptJointState(Target& target, cell_model::StampCheck& stamps, const sensor_msgs::JointState& msg)
 {
-  std::string error = checkJointState(msg);
+  std::string error = cell_model::checkJointState(msg);
   if (error.empty())
     error = stamps.check(msg.header.stamp.toSec(), ros::Time::now().toSec());
   if (error.empty())

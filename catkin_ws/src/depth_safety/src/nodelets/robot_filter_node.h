@@ -45,13 +45,14 @@
 #include "cell_model/latest_job_worker.h"
 #include "depth_safety/calibration_check.h"
 #include "depth_safety/camera_pipeline.h"
-#include "depth_safety/input_checks.h"
+#include "cell_model/input_checks.h"
 #include "depth_safety/render_info.h"
 #include "depth_safety/robot_depth_model.h"
 #include "depth_safety/robot_filter.h"
-#include "depth_safety/sensor_health.h"
+#include "cell_model/sensor_health.h"
 
 #include "nodelet_common.h"
+#include "safety_channel/ros_camera.h"
 #include "safety_channel/ros_diagnostics.h"
 
 namespace depth_safety
@@ -73,7 +74,7 @@ std::size_t countInvalid(const sensor_msgs::Image& image)
   {
     const T* row = reinterpret_cast<const T*>(&image.data[static_cast<std::size_t>(v) * image.step]);
     for (std::uint32_t u = 0; u < image.width; ++u)
-      n += DepthTraits<T>::valid(row[u]) ? 0 : 1;
+      n += cell_model::DepthTraits<T>::valid(row[u]) ? 0 : 1;
   }
   return n;
 }
@@ -102,7 +103,7 @@ private:
   struct CalibrationJob
   {
     sensor_msgs::ImageConstPtr real, robot, exact;
-    DepthIntrinsics intrinsics;
+    PinholeIntrinsics intrinsics;
   };
 
   void init(ros::NodeHandle& nh, ros::NodeHandle& pnh, const DepthSafetyConfig& config, bool subscribe_frames)
@@ -113,7 +114,7 @@ private:
     calibration_config_ = config.calibration;
     try
     {
-      health_ = std::make_unique<SensorHealthMonitor>(health_config_);
+      health_ = std::make_unique<cell_model::SensorHealthMonitor>(health_config_);
       calibration_ = std::make_unique<CalibrationMonitor>(calibration_config_);
     }
     catch (const std::invalid_argument& e)
@@ -121,9 +122,9 @@ private:
       fail(e.what());
     }
     // Stamps going back are the health monitor's to judge ("stamp went backwards").
-    image_stamps_ = StampCheck(max_future);
-    info_stamps_ = StampCheck(max_future);
-    faults_ = InputFaults({ kImage, kInfo, kRobot, kBackground, kExact });
+    image_stamps_ = cell_model::StampCheck(max_future);
+    info_stamps_ = cell_model::StampCheck(max_future);
+    faults_ = cell_model::InputFaults({ kImage, kInfo, kRobot, kBackground, kExact });
 
     filtered_pub_ = nh.advertise<sensor_msgs::Image>(camera_ + "/filtered_depth/image", 5);
     health_pub_ = nh.advertise<cell_msgs::SensorHealth>(camera_ + "/health", 10);
@@ -196,11 +197,11 @@ public:
       if (problem.empty() && (robot->step != robot->width * sizeof(float) || exact->step != exact->width * sizeof(float)))
         problem = "rows are padded (step != width * 4)";
       if (problem.empty())
-        problem = checkRenderInfo(*info, kMaxImageSide);
+        problem = checkRenderInfo(*info, cell_model::kMaxImageSide);
       if (problem.empty() && (info->width != real->width || info->height != real->height))
         problem = "the render info is " + std::to_string(info->width) + "x" + std::to_string(info->height);
       // The camera model the static cell was rendered with: the check's projection.
-      CalibrationJob job{ real, robot, exact, problem.empty() ? fromRenderInfo(*info, 0.0).camera : DepthIntrinsics() };
+      CalibrationJob job{ real, robot, exact, problem.empty() ? fromRenderInfo(*info, 0.0).camera : PinholeIntrinsics() };
       {
         std::lock_guard<std::mutex> lock(mutex_);
         if (!problem.empty())
@@ -305,7 +306,7 @@ public:
       const std::size_t invalid =
           image->encoding == "16UC1" ? countInvalid<std::uint16_t>(*image) : countInvalid<float>(*image);
       health_->onFrame(image->header.stamp.toSec(), steadyNow(), invalid, static_cast<std::size_t>(image->width) * image->height,
-                       contentHash(image->data.data(), image->data.size()));
+                       cell_model::contentHash(image->data.data(), image->data.size()));
       last_stamp_ = image->header.stamp;
       frame_id_ = image->header.frame_id;
       last_width_ = image->width;
@@ -329,9 +330,10 @@ public:
     std::lock_guard<std::mutex> lock(mutex_);
     try
     {
-      std::string problem = checkCameraInfo(cameraInfoFields(*info));
+      PinholeIntrinsics camera;
+      std::string problem = safety_channel::cameraModelOf(*info, camera);
       if (problem.empty())
-        problem = checkFrame(info->header.frame_id, optical_frame_);
+        problem = cell_model::checkFrame(info->header.frame_id, optical_frame_);
       if (problem.empty() && last_width_ > 0 && (info->width != last_width_ || info->height != last_height_))
         problem = "camera_info is " + std::to_string(info->width) + "x" + std::to_string(info->height) + ", the images " +
                   std::to_string(last_width_) + "x" + std::to_string(last_height_);
@@ -358,21 +360,21 @@ public:
   // The real frame: readable as its encoding says, in the camera's optical frame.
   std::string check(const sensor_msgs::Image& image) const
   {
-    std::string problem = checkImage(imageLayout(image));
+    std::string problem = cell_model::checkImage(cell_model::imageLayout(image));
     if (problem.empty())
-      problem = checkFrame(image.header.frame_id, optical_frame_);
+      problem = cell_model::checkFrame(image.header.frame_id, optical_frame_);
     return problem;
   }
 
   // A virtual image (robot or background) for `real`: 32FC1, the same size and frame.
   static std::string matches(const sensor_msgs::Image& virt, const sensor_msgs::Image& real)
   {
-    std::string problem = checkImage(imageLayout(virt), "32FC1");
+    std::string problem = cell_model::checkImage(cell_model::imageLayout(virt), "32FC1");
     if (problem.empty() && (virt.width != real.width || virt.height != real.height))
       problem = std::to_string(virt.width) + "x" + std::to_string(virt.height) + ", the real one " + std::to_string(real.width) +
                 "x" + std::to_string(real.height);
     if (problem.empty())
-      problem = checkFrame(virt.header.frame_id, real.header.frame_id);
+      problem = cell_model::checkFrame(virt.header.frame_id, real.header.frame_id);
     return problem.empty() ? "" : problem + " (does not match the real image)";
   }
 
@@ -431,11 +433,11 @@ public:
     }
   }
 
-  HealthReport report()
+  cell_model::HealthReport report()
   {
     std::lock_guard<std::mutex> lock(mutex_);
     const double now = steadyNow();
-    HealthReport r = health_->evaluate(now);
+    cell_model::HealthReport r = health_->evaluate(now);
     // The filter's own output must keep coming: a frame that could not be rendered or paired
     // leaves the camera unusable.
     if (last_filtered_steady_ < 0.0 || now - last_filtered_steady_ > health_config_.max_age_s)
@@ -461,7 +463,7 @@ public:
 
   void publishHealth()
   {
-    const HealthReport r = report();
+    const cell_model::HealthReport r = report();
     cell_msgs::SensorHealthPtr msg(new cell_msgs::SensorHealth);
     {
       std::lock_guard<std::mutex> lock(mutex_);
@@ -480,7 +482,7 @@ public:
 
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& status)
   {
-    const HealthReport r = report();
+    const cell_model::HealthReport r = report();
     std::string summary;
     for (const auto& reason : r.reasons)
       summary += (summary.empty() ? "" : "; ") + reason;
@@ -498,7 +500,7 @@ public:
       status.add("calibration", describe(calibration_->last()));
       status.add("calibration check time (ms)", last_calibration_ms_);
     }
-    addInputFaults(status, faults_);
+    cell_model::addInputFaults(status, faults_);
   }
 
 private:
@@ -513,8 +515,8 @@ private:
   std::string name_, camera_, optical_frame_, config_hash_;
   Sink sink_;
   RobotFilterConfig config_;
-  HealthConfig health_config_;
-  std::unique_ptr<SensorHealthMonitor> health_;
+  cell_model::HealthConfig health_config_;
+  std::unique_ptr<cell_model::SensorHealthMonitor> health_;
   ros::Publisher filtered_pub_, health_pub_;
   message_filters::Subscriber<sensor_msgs::Image> real_sub_, virtual_sub_, background_sub_, exact_sub_;
   message_filters::Subscriber<cell_msgs::RenderInfo> render_info_sub_;
@@ -536,9 +538,9 @@ private:
   ros::Time last_stamp_;
   std::string frame_id_;
   std::uint32_t last_width_ = 0, last_height_ = 0;
-  StampCheck image_stamps_, info_stamps_;
+  cell_model::StampCheck image_stamps_, info_stamps_;
   std::string info_problem_;
-  InputFaults faults_;
+  cell_model::InputFaults faults_;
   // Last: destroyed first, its thread gone before anything it uses.
   std::unique_ptr<cell_model::LatestJobWorker<CalibrationJob>> calibration_worker_;
 };

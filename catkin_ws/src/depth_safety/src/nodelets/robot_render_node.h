@@ -67,10 +67,11 @@
 #include <mutex>
 
 #include "depth_safety/camera_pipeline.h"
-#include "depth_safety/input_checks.h"
+#include "cell_model/input_checks.h"
 #include "depth_safety/render_info.h"
 
 #include "nodelet_common.h"
+#include "safety_channel/ros_camera.h"
 #include "safety_channel/ros_diagnostics.h"
 
 namespace depth_safety
@@ -85,15 +86,20 @@ struct RenderOutputs
 
 /// The ROS side of RenderStage for one camera (the RobotRender nodelet, or a part of the
 /// combined CameraPipeline nodelet): subscribes to the frames, joint states and cell I/O,
-/// publishes the virtual images and the render info, then hands them to `sink` (if set).
+/// publishes the virtual images and the render info, then hands them to `sink` (if set); and
+/// hands every joint state, before it takes it, to `joint_sink` (if set: the combined
+/// nodelet's Distance, so that the camera has one joint-state subscription, not two).
 class RobotRenderNode
 {
 public:
   using Sink = std::function<void(const RenderOutputs&)>;
+  using JointSink = std::function<void(const sensor_msgs::JointStateConstPtr&)>;
 
   RobotRenderNode(ros::NodeHandle nh, ros::NodeHandle pnh, const std::string& name, const DepthSafetyConfig& config,
-                  const std::string& config_hash, const std::string& camera, const std::string& optical_frame, Sink sink = {})
-    : name_(name), camera_(camera), optical_frame_(optical_frame), config_hash_(config_hash), sink_(std::move(sink))
+                  const std::string& config_hash, const std::string& camera, const std::string& optical_frame, Sink sink = {},
+                  JointSink joint_sink = {})
+    : name_(name), camera_(camera), optical_frame_(optical_frame), config_hash_(config_hash), sink_(std::move(sink)),
+      joint_sink_(std::move(joint_sink))
   {
     init(nh, pnh, config);
   }
@@ -113,13 +119,13 @@ private:
     fixed_frame_ = config.fixed_frame;
     render_ahead_ = config.render_ahead;
     const double max_future = config.max_future_stamp_s;
-    frame_stamps_ = StampCheck(max_future);
+    frame_stamps_ = cell_model::StampCheck(max_future);
     // Joint states come from several publishers (robot driver, door PLC), each with its own
     // stamps: the history orders them per joint (a joint going back starts its series afresh).
-    joint_stamps_ = StampCheck(max_future);
-    io_stamps_ = StampCheck(max_future, std::numeric_limits<double>::infinity(), true);  // a state, often latched without a stamp
+    joint_stamps_ = cell_model::StampCheck(max_future);
+    io_stamps_ = cell_model::StampCheck(max_future, std::numeric_limits<double>::infinity(), true);  // a state, often latched without a stamp
     tools_ = config.tools;
-    faults_ = InputFaults({ kFrame, kInfo, kJoints, kIO });
+    faults_ = cell_model::InputFaults({ kFrame, kInfo, kJoints, kIO });
 
     if (!nh.getParam("robot_description", description))
       fail("parameter /robot_description is missing");
@@ -135,8 +141,7 @@ private:
     {
       fail(std::string("cannot build the robot model: ") + e.what());
     }
-    tf_ = std::make_unique<tf2_ros::Buffer>();
-    tf_listener_ = std::make_unique<safety_channel::CheckedTransformListener>(*tf_);
+    tf_ = safety_channel::SharedTransforms::get();
     pub_ = nh.advertise<sensor_msgs::Image>(camera_ + "/robot_depth/image", 5);
     labels_pub_ = nh.advertise<sensor_msgs::Image>(camera_ + "/robot_depth/labels", 5);
     nearest_pub_ = nh.advertise<sensor_msgs::Image>(camera_ + "/robot_depth/nearest", 5);
@@ -173,7 +178,7 @@ private:
     status.add("render ahead", render_ahead_ ? "true" : "false");
     status.add("frames rendered ahead", stage_->framesRenderedAhead());
     status.add("frames rendered on arrival", stage_->framesRenderedOnArrival());
-    addInputFaults(status, faults_);
+    cell_model::addInputFaults(status, faults_);
   }
 
   // A rejected input: counted and logged (throttled). Caller holds mutex_.
@@ -187,9 +192,9 @@ private:
   CameraPose lookUpPose(const std::string& optical, const ros::Time& stamp, geometry_msgs::Transform* root_tf = nullptr,
                         geometry_msgs::Transform* fixed_tf = nullptr)
   {
-    const geometry_msgs::TransformStamped root = tf_->lookupTransform(root_frame_, optical, stamp);
+    const geometry_msgs::TransformStamped root = tf_->buffer().lookupTransform(root_frame_, optical, stamp);
     const geometry_msgs::TransformStamped fixed =
-        fixed_frame_ == root_frame_ ? root : tf_->lookupTransform(fixed_frame_, optical, stamp);
+        fixed_frame_ == root_frame_ ? root : tf_->buffer().lookupTransform(fixed_frame_, optical, stamp);
     if (root_tf)
       *root_tf = root.transform;
     if (fixed_tf)
@@ -198,6 +203,15 @@ private:
   }
 
   void onJointState(const sensor_msgs::JointStateConstPtr& msg)
+  {
+    // The sink first (outside mutex_: it takes its own): the distance of this joint state does
+    // not wait for the render ahead it may start here.
+    if (joint_sink_)
+      joint_sink_(msg);
+    takeJointState(msg);
+  }
+
+  void takeJointState(const sensor_msgs::JointStateConstPtr& msg)
   {
     std::lock_guard<std::mutex> lock(mutex_);
     try
@@ -227,7 +241,7 @@ private:
     std::lock_guard<std::mutex> lock(mutex_);
     try
     {
-      std::string problem = checkCellIO(*msg, tools_);
+      std::string problem = cell_model::checkCellIO(*msg, tools_);
       if (problem.empty())
         problem = io_stamps_.check(msg->header.stamp.toSec(), ros::Time::now().toSec());
       if (!problem.empty())
@@ -279,21 +293,22 @@ private:
   }
 
   // Why the pair cannot be rendered as the camera's ("" when it can), and which input is at
-  // fault. Caller holds mutex_.
-  std::string frameProblem(const sensor_msgs::Image& image, const sensor_msgs::CameraInfo& info, const char*& input)
+  // fault; the camera model of the pair in `camera`. Caller holds mutex_.
+  std::string frameProblem(const sensor_msgs::Image& image, const sensor_msgs::CameraInfo& info, const char*& input,
+                           PinholeIntrinsics& camera)
   {
     input = kFrame;
-    std::string problem = checkImage(imageLayout(image));
+    std::string problem = cell_model::checkImage(cell_model::imageLayout(image));
     if (problem.empty())
-      problem = checkFrame(image.header.frame_id, optical_frame_);
+      problem = cell_model::checkFrame(image.header.frame_id, optical_frame_);
     if (problem.empty())
       problem = frame_stamps_.check(image.header.stamp.toSec(), ros::Time::now().toSec());
     if (!problem.empty())
       return problem;
     input = kInfo;
-    problem = checkCameraInfo(cameraInfoFields(info));
+    problem = safety_channel::cameraModelOf(info, camera);
     if (problem.empty())
-      problem = checkFrame(info.header.frame_id, optical_frame_);
+      problem = cell_model::checkFrame(info.header.frame_id, optical_frame_);
     if (problem.empty() && (info.width != image.width || info.height != image.height))
       problem = "camera_info is " + std::to_string(info.width) + "x" + std::to_string(info.height) + ", the image " +
                 std::to_string(image.width) + "x" + std::to_string(image.height);
@@ -306,7 +321,8 @@ private:
     try
     {
       const char* input = kFrame;
-      const std::string problem = frameProblem(*image, *info, input);
+      PinholeIntrinsics camera;
+      const std::string problem = frameProblem(*image, *info, input, camera);
       if (!problem.empty())
       {
         reject(input, problem);
@@ -318,7 +334,7 @@ private:
       const CameraPose pose = lookUpPose(image->header.frame_id, image->header.stamp, &render_info->root_T_optical,
                                          &render_info->fixed_T_optical);
       const RenderInputs inputs =
-          stage_->frameInputs(image->header.stamp.toSec(), intrinsicsFrom<DepthIntrinsics>(cameraInfoFields(*info)), pose);
+          stage_->frameInputs(image->header.stamp.toSec(), camera, pose);
       const RenderedFrame images = stage_->render(inputs);
       const std_msgs::Header& header = image->header;
       // The exact static cell for the calibration check, for the frames due for one.
@@ -374,11 +390,11 @@ private:
 
   std::string name_, camera_, optical_frame_, config_hash_;
   Sink sink_;
+  JointSink joint_sink_;
   std::string fixed_frame_, root_frame_;
   std::vector<std::string> tools_;
   bool render_ahead_ = true;
-  std::unique_ptr<tf2_ros::Buffer> tf_;
-  std::unique_ptr<safety_channel::CheckedTransformListener> tf_listener_;  // no /tf message can crash the manager
+  std::shared_ptr<safety_channel::SharedTransforms> tf_;  // the process's one (checked: no /tf message can crash the manager)
   ros::Publisher pub_, nearest_pub_, labels_pub_, background_pub_, exact_pub_, info_pub_;
   std::unique_ptr<diagnostic_updater::Updater> updater_;
   std::unique_ptr<safety_channel::OutputDiagnostic> output_diag_;
@@ -390,8 +406,8 @@ private:
   std::mutex mutex_;
   // Guarded by mutex_.
   std::unique_ptr<RenderStage> stage_;
-  StampCheck frame_stamps_, joint_stamps_, io_stamps_;
-  InputFaults faults_;
+  cell_model::StampCheck frame_stamps_, joint_stamps_, io_stamps_;
+  cell_model::InputFaults faults_;
 };
 
 }  // namespace depth_safety

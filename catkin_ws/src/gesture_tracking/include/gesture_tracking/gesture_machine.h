@@ -22,16 +22,16 @@
 #include <vector>
 
 #include "gesture_tracking/skeleton_estimator.h"
-#include "safety_manager/safety_logic.h"
+#include "cell_model/safety_commands.h"
 
 namespace gesture_tracking
 {
 
 /// The safety manager's commands (cell_msgs/SafetyCommand's numbers).
-using safety_manager::Command;
-using safety_manager::commandKey;
-using safety_manager::commandName;
-using safety_manager::kCommands;
+using cell_model::Command;
+using cell_model::commandKey;
+using cell_model::commandName;
+using cell_model::kCommands;
 
 struct HandObservation
 {

@@ -9,14 +9,14 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
+#include "cell_model/pinhole.h"
+
 namespace gesture_tracking
 {
 
 /// A pinhole depth camera and where it is (the calibrated pose from TF).
-struct DepthCamera
+struct DepthCamera : cell_model::PinholeIntrinsics
 {
-  int width = 0, height = 0;
-  double fx = 0, fy = 0, cx = 0, cy = 0;                             ///< pixels
   Eigen::Isometry3d cell_T_optical = Eigen::Isometry3d::Identity();  ///< optical frame (z along the view) in `cell`
 };
 

@@ -37,9 +37,10 @@
 #include <mutex>
 #include <set>
 
-#include "depth_safety/input_checks.h"
+#include "cell_model/input_checks.h"
 #include "gesture_tracking/person_checks.h"
 #include "nodelet_start.h"
+#include "safety_channel/ros_node.h"
 #include "safety_channel/ros_params.h"
 
 namespace gesture_tracking
@@ -48,10 +49,8 @@ namespace gesture_tracking
 namespace
 {
 
-// Rejected inputs stay in the diagnostics' summary this long (steady s).
-constexpr double kRecentFaultS = 1.0;
-
-double steadyNow() { return ros::SteadyTime::now().toSec(); }
+using safety_channel::kRecentFaultS;
+using safety_channel::steadyNow;
 
 HandObservation hand(std::uint8_t state, double confidence)
 {
@@ -77,7 +76,7 @@ std::string defaultTracker(const std::string& camera)
 
 class GestureCommanderNodelet : public nodelet::Nodelet
 {
-  [[noreturn]] void fail(const std::string& why) { refuseToStart(getName(), why); }
+  [[noreturn]] void fail(const std::string& why) { failStartup(getName(), why); }
 
   void onInit() override
   {
@@ -133,7 +132,7 @@ class GestureCommanderNodelet : public nodelet::Nodelet
     std::vector<std::string> inputs;
     for (const std::string& camera : cameras)
       inputs.push_back(input(camera));
-    faults_ = depth_safety::InputFaults(inputs);
+    faults_ = cell_model::InputFaults(inputs);
     command_pub_ = nh.advertise<cell_msgs::SafetyCommand>("safety/command", 10);
     command_telegram_.start(nh, "safety/command_telegram", getName(), key, receiver);
     state_pub_ = nh.advertise<std_msgs::String>("/gestures/state", 1, true);
@@ -147,7 +146,7 @@ class GestureCommanderNodelet : public nodelet::Nodelet
     {
       const std::string camera = cameras[i];
       last_steady_[camera] = ros::SteadyTime::now();
-      stamps_.emplace(camera, depth_safety::StampCheck(max_future, 0.0));
+      stamps_.emplace(camera, cell_model::StampCheck(max_future, 0.0));
       safety_channel::ReceiverConfig rc;
       rc.senders = { senders[i] };
       rc.max_age_s = telegram_max_age;
@@ -172,20 +171,9 @@ class GestureCommanderNodelet : public nodelet::Nodelet
 
   // Runs a callback's body; what it throws is logged (throttled), never passed to the manager.
   template <class F>
-  void guarded(const char* what, F&& body)
+  static void guarded(const char* what, F&& body)
   {
-    try
-    {
-      body();
-    }
-    catch (const std::exception& e)
-    {
-      NODELET_ERROR_THROTTLE(1.0, "gesture commander: %s: %s", what, e.what());
-    }
-    catch (...)
-    {
-      NODELET_ERROR_THROTTLE(1.0, "gesture commander: %s: unknown exception", what);
-    }
+    safety_channel::guarded("gesture commander", what, std::forward<F>(body));
   }
 
   // A rejected input of `camera`: counted and logged (throttled). Caller holds mutex_.
@@ -312,7 +300,7 @@ class GestureCommanderNodelet : public nodelet::Nodelet
       status.add(rx->topic() + " telegrams rejected", std::to_string(c.rejected));
     }
     status.add("command telegrams (" + command_telegram_.topic() + ")", command_telegram_.status());
-    depth_safety::addInputFaults(status, faults_);
+    cell_model::addInputFaults(status, faults_);
   }
 
   std::mutex mutex_;  // guards everything below
@@ -320,9 +308,9 @@ class GestureCommanderNodelet : public nodelet::Nodelet
   double max_age_s_ = 0.5;
   std::map<std::string, ros::SteadyTime> last_steady_;
   std::map<std::string, ros::Time> last_stamp_;
-  std::map<std::string, depth_safety::StampCheck> stamps_;
+  std::map<std::string, cell_model::StampCheck> stamps_;
   std::set<std::string> lost_;
-  depth_safety::InputFaults faults_;
+  cell_model::InputFaults faults_;
   ros::Publisher command_pub_, state_pub_;
   safety_channel::TelegramPublisher<cell_msgs::SafetyCommand> command_telegram_;
   std::vector<std::unique_ptr<safety_channel::TelegramSubscriber<cell_msgs::PersonArray>>> people_rx_;

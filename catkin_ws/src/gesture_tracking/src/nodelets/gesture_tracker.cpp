@@ -14,7 +14,7 @@
 //             (the cell's key, required), ~telegram_receiver, ~optical_frame
 //             (<camera>_depth_optical_frame), ~max_future_stamp_s (0.1).
 // A bad configuration refuses to start, naming the parameter or key. Every input is checked
-// first (depth_safety/input_checks.h): camera_info a usable pinhole camera in the optical frame
+// first (cell_model/input_checks.h): camera_info a usable pinhole camera in the optical frame
 // (and the one the tracker was made with), the image readable, of that size, in that frame, its
 // stamp not more than ~max_future_stamp_s ahead of the clock and not going back. A rejected
 // input is counted in /diagnostics with its reason and a throttled error; nothing is published
@@ -32,6 +32,8 @@
 #include <tf2_eigen/tf2_eigen.h>
 #include <tf2_ros/transform_listener.h>
 
+#include "safety_channel/ros_node.h"
+#include "safety_channel/ros_camera.h"
 #include "safety_channel/checked_tf_listener.h"
 #include <visualization_msgs/MarkerArray.h>
 
@@ -39,7 +41,7 @@
 #include <mutex>
 #include <optional>
 
-#include "depth_safety/input_checks.h"
+#include "cell_model/input_checks.h"
 #include "nodelet_start.h"
 #include "safety_channel/ros_params.h"
 
@@ -49,10 +51,8 @@ namespace gesture_tracking
 namespace
 {
 
-// Rejected inputs stay in the diagnostics' summary this long (steady s).
-constexpr double kRecentFaultS = 1.0;
-
-double steadyNow() { return ros::SteadyTime::now().toSec(); }
+using safety_channel::kRecentFaultS;
+using safety_channel::steadyNow;
 
 std::uint8_t handMessage(HandState s)
 {
@@ -65,7 +65,7 @@ std::uint8_t handMessage(HandState s)
 
 class GestureTrackerNodelet : public nodelet::Nodelet
 {
-  [[noreturn]] void fail(const std::string& why) { refuseToStart(getName(), why); }
+  [[noreturn]] void fail(const std::string& why) { failStartup(getName(), why); }
 
   void onInit() override
   {
@@ -109,11 +109,10 @@ class GestureTrackerNodelet : public nodelet::Nodelet
       fail(e.what());
     }
     // A frame older than the one before is a fault (the next one is taken afresh).
-    image_stamps_ = depth_safety::StampCheck(max_future, 0.0);
-    info_stamps_ = depth_safety::StampCheck(max_future);
-    faults_ = depth_safety::InputFaults({ kImage, kInfo });
-    tf_buffer_ = std::make_unique<tf2_ros::Buffer>();
-    tf_listener_ = std::make_unique<safety_channel::CheckedTransformListener>(*tf_buffer_);
+    image_stamps_ = cell_model::StampCheck(max_future, 0.0);
+    info_stamps_ = cell_model::StampCheck(max_future);
+    faults_ = cell_model::InputFaults({ kImage, kInfo });
+    tf_ = safety_channel::SharedTransforms::get();
     people_pub_ = nh.advertise<cell_msgs::PersonArray>("/gestures/" + camera_ + "/people", 5);
     people_telegram_.start(nh, "/gestures/" + camera_ + "/people_telegram", getName(), key, receiver);
     markers_pub_ = nh.advertise<visualization_msgs::MarkerArray>("/gestures/" + camera_ + "/markers", 2);
@@ -169,23 +168,21 @@ class GestureTrackerNodelet : public nodelet::Nodelet
     else
       status.summary(diagnostic_msgs::DiagnosticStatus::OK, "tracking");
     status.add("people telegrams (" + people_telegram_.topic() + ")", people_telegram_.status());
-    depth_safety::addInputFaults(status, faults_);
+    cell_model::addInputFaults(status, faults_);
   }
 
   void onInfo(const sensor_msgs::CameraInfoConstPtr& m)
   {
     guarded(kInfo, [&] {
       std::lock_guard<std::mutex> lock(mutex_);
-      std::string problem = depth_safety::checkCameraInfo(depth_safety::cameraInfoFields(*m));
+      cell_model::PinholeIntrinsics camera;
+      std::string problem = safety_channel::cameraModelOf(*m, camera);
       if (problem.empty())
-        problem = depth_safety::checkFrame(m->header.frame_id, optical_frame_);
+        problem = cell_model::checkFrame(m->header.frame_id, optical_frame_);
       if (problem.empty())
         problem = info_stamps_.check(m->header.stamp.toSec(), ros::Time::now().toSec());
       // The tracker (its background model) is made for one camera: another one is a fault.
-      if (problem.empty() && tracker_ &&
-          (static_cast<int>(m->width) != camera_model_.width || static_cast<int>(m->height) != camera_model_.height ||
-           m->K[0] != camera_model_.fx || m->K[4] != camera_model_.fy || m->K[2] != camera_model_.cx ||
-           m->K[5] != camera_model_.cy))
+      if (problem.empty() && tracker_ && camera != static_cast<const cell_model::PinholeIntrinsics&>(camera_model_))
         problem = "camera_info differs from the one the tracker was made with";
       if (!problem.empty())
       {
@@ -195,7 +192,7 @@ class GestureTrackerNodelet : public nodelet::Nodelet
       faults_.accept(kInfo);
       if (tracker_)
         return;
-      camera_model_ = depth_safety::intrinsicsFrom(depth_safety::cameraInfoFields(*m), camera_model_);
+      camera_model_ = cell_model::withIntrinsics(camera, camera_model_);
       have_info_ = true;
     });
   }
@@ -209,13 +206,13 @@ class GestureTrackerNodelet : public nodelet::Nodelet
         reject(kImage, "no camera_info yet: frame dropped");
         return;
       }
-      std::string problem = depth_safety::checkImage(depth_safety::imageLayout(*m));
+      std::string problem = cell_model::checkImage(cell_model::imageLayout(*m));
       if (problem.empty() &&
           (static_cast<int>(m->width) != camera_model_.width || static_cast<int>(m->height) != camera_model_.height))
         problem = "image of " + std::to_string(m->width) + "x" + std::to_string(m->height) + ", camera_info " +
                   std::to_string(camera_model_.width) + "x" + std::to_string(camera_model_.height);
       if (problem.empty())
-        problem = depth_safety::checkFrame(m->header.frame_id, optical_frame_);
+        problem = cell_model::checkFrame(m->header.frame_id, optical_frame_);
       if (problem.empty())
         problem = image_stamps_.check(m->header.stamp.toSec(), ros::Time::now().toSec());
       if (!problem.empty())
@@ -226,7 +223,7 @@ class GestureTrackerNodelet : public nodelet::Nodelet
       geometry_msgs::TransformStamped pose;
       try
       {
-        pose = tf_buffer_->lookupTransform("cell", optical_frame_, m->header.stamp, ros::Duration(0.05));
+        pose = tf_->buffer().lookupTransform("cell", optical_frame_, m->header.stamp, ros::Duration(0.05));
       }
       catch (const tf2::TransformException& e)
       {
@@ -355,15 +352,14 @@ class GestureTrackerNodelet : public nodelet::Nodelet
   DepthCamera camera_model_;
   bool have_info_ = false;
   std::optional<PeopleTracker> tracker_;
-  std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
-  std::unique_ptr<safety_channel::CheckedTransformListener> tf_listener_;  // no /tf message can crash the manager
+  std::shared_ptr<safety_channel::SharedTransforms> tf_;  // the process's one (checked: no /tf message can crash the manager)
   ros::Publisher people_pub_, markers_pub_;
   safety_channel::TelegramPublisher<cell_msgs::PersonArray> people_telegram_;
   ros::Subscriber info_sub_, image_sub_;
   std::unique_ptr<diagnostic_updater::Updater> updater_;
   ros::SteadyTimer diagnostics_timer_;
-  depth_safety::StampCheck image_stamps_, info_stamps_;
-  depth_safety::InputFaults faults_;
+  cell_model::StampCheck image_stamps_, info_stamps_;
+  cell_model::InputFaults faults_;
 };
 
 }  // namespace gesture_tracking

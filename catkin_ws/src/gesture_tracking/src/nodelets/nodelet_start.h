@@ -1,5 +1,5 @@
-// Start-up of the gesture nodelets: the configuration from ~config_file, and refusing to start
-// with a message naming the parameter or key.
+// Start-up of the gesture nodelets: the configuration from ~config_file, or refusing to start
+// (safety_channel::failStartup) with a message naming the parameter or key.
 #pragma once
 
 #include <ros/ros.h>
@@ -10,26 +10,22 @@
 #include <string>
 
 #include "gesture_tracking/config.h"
+#include "safety_channel/ros_node.h"
 
 namespace gesture_tracking
 {
 
-/// Logs "<nodelet>: <why>" as fatal and throws: the manager then refuses to load the nodelet.
-[[noreturn]] inline void refuseToStart(const std::string& nodelet, const std::string& why)
-{
-  ROS_FATAL("%s: %s", nodelet.c_str(), why.c_str());
-  throw std::runtime_error(why);
-}
+using safety_channel::failStartup;
 
 /// config/gesture_tracking.yaml from the private parameter ~config_file.
 inline GestureTrackingConfig loadConfigParam(const ros::NodeHandle& pnh, const std::string& nodelet)
 {
   std::string config_file;
   if (!pnh.getParam("config_file", config_file))
-    refuseToStart(nodelet, "parameter ~config_file is required");
+    failStartup(nodelet, "parameter ~config_file is required");
   std::ifstream in(config_file);
   if (!in)
-    refuseToStart(nodelet, "parameter ~config_file: cannot read '" + config_file + "'");
+    failStartup(nodelet, "parameter ~config_file: cannot read '" + config_file + "'");
   std::stringstream text;
   text << in.rdbuf();
   try
@@ -38,7 +34,7 @@ inline GestureTrackingConfig loadConfigParam(const ros::NodeHandle& pnh, const s
   }
   catch (const std::invalid_argument& e)
   {
-    refuseToStart(nodelet, "parameter ~config_file (" + config_file + "): " + e.what());
+    failStartup(nodelet, "parameter ~config_file (" + config_file + "): " + e.what());
   }
 }
 

@@ -18,6 +18,7 @@
 #include <atomic>
 #include <cmath>
 #include <memory>
+#include <mutex>
 #include <string>
 
 namespace safety_channel
@@ -117,6 +118,29 @@ private:
   std::unique_ptr<ros::AsyncSpinner> spinner_;
   ros::Time last_update_;
   std::atomic<std::uint64_t> dropped_{ 0 };
+};
+
+/// The process's one TF buffer with its checked listener: every nodelet of a manager that takes
+/// it shares one /tf subscription, one listener thread and one cache instead of one each.
+class SharedTransforms
+{
+public:
+  /// The process's instance, made by the first caller; it lasts while someone holds it (the
+  /// nodelets keep it as a member) and is made anew after the last one let it go. Lives in
+  /// libsafety_channel_ros, so that there is one per process whichever plugin library asks.
+  static std::shared_ptr<SharedTransforms> get();
+
+  tf2_ros::Buffer& buffer() { return buffer_; }
+  /// Transforms the listener dropped so far.
+  std::uint64_t dropped() const { return listener_.dropped(); }
+
+  SharedTransforms() : listener_(buffer_) {}
+  SharedTransforms(const SharedTransforms&) = delete;
+  SharedTransforms& operator=(const SharedTransforms&) = delete;
+
+private:
+  tf2_ros::Buffer buffer_;
+  CheckedTransformListener listener_;  // declared after the buffer: stopped before it goes
 };
 
 }  // namespace safety_channel

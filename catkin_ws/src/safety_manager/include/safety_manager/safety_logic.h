@@ -17,6 +17,7 @@
 #include "safety_manager/state_file.h"
 
 #include "cell_model/joint_states.h"
+#include "cell_model/safety_commands.h"
 
 namespace safety_manager
 {
@@ -39,22 +40,11 @@ const char* phaseName(Phase phase);
 /// unknown phase does not either).
 bool isCollaborative(Phase phase);
 
-/// Contactless commands (the gestures of section 7.1). The numbers are cell_msgs/SafetyCommand's.
-enum class Command
-{
-  ActivateCommunication = 0,
-  DeactivateCommunication = 1,
-  StartMotion = 2,
-  StopMotion = 3,
-  SpeedLimitOn = 4,
-  SpeedLimitOff = 5,
-  RequestEnter = 6,
-};
-constexpr std::size_t kCommands = 7;
-/// For people: "activate communication", ... ("unknown" out of range).
-const char* commandName(Command command);
-/// For configuration files: "activate_communication", ... ("unknown" out of range).
-const char* commandKey(Command command);
+/// The contactless commands (cell_model/safety_commands.h), the safety manager's inputs.
+using cell_model::Command;
+using cell_model::commandKey;
+using cell_model::commandName;
+using cell_model::kCommands;
 
 /// How an input is watched: it must keep coming at least every max_age_s (steady time).
 struct InputWatch

@@ -46,6 +46,7 @@
 #include <set>
 #include <thread>
 
+#include "safety_channel/ros_node.h"
 #include "safety_channel/ros_channel.h"
 #include "safety_channel/ros_params.h"
 #include "safety_channel/ros_diagnostics.h"
@@ -87,11 +88,7 @@ public:
   }
 
 private:
-  [[noreturn]] void fail(const std::string& why)
-  {
-    NODELET_FATAL("%s: %s", getName().c_str(), why.c_str());
-    throw std::runtime_error(why);
-  }
+  [[noreturn]] void fail(const std::string& why) { safety_channel::failStartup(getName(), why); }
 
   void onInit() override
   {

@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "cell_model/cell_model.h"
-#include "depth_safety/robot_depth_model.h"
+#include "cell_model/robot_parts.h"
 #include "scanner_zones/geometry.h"
 
 namespace scanner_zones
@@ -38,7 +38,7 @@ public:
   /// `robot`: the links that move with the robot and the tools; every other link with collision
   /// geometry is static or moved by its own joints (the doors). Throws cell_model::ModelError for
   /// a mesh that does not load, std::invalid_argument for a bad config.
-  CellReference(const cell_model::CellModel& model, const depth_safety::RobotParts& robot, const ReferenceConfig& config);
+  CellReference(const cell_model::CellModel& model, const cell_model::RobotParts& robot, const ReferenceConfig& config);
   ~CellReference();
 
   /// Every movable joint of the description must be in `q` (finite), `mounted_tool` one of the
@@ -72,7 +72,7 @@ private:
 
   ReferenceConfig config_;
   Eigen::Isometry3d cell_T_root_ = Eigen::Isometry3d::Identity();
-  const depth_safety::RobotParts& robot_;
+  const cell_model::RobotParts& robot_;
   cell_model::CellModel model_;
   std::vector<cell_model::LinkShape> shapes_;
   std::vector<Eigen::AlignedBox3d> boxes_;  // per shape, in the shape's frame

@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "depth_safety/robot_depth_model.h"
-#include "depth_safety/sensor_health.h"
+#include "cell_model/robot_parts.h"
+#include "cell_model/sensor_health.h"
 #include "scanner_zones/cell_reference.h"
 #include "scanner_zones/detection.h"
 #include "scanner_zones/scan_points.h"
@@ -26,7 +26,7 @@ struct ScannerZonesConfig
   ReferenceConfig reference;             ///< plane_height_m comes from the scanners' poses
   DetectionConfig detection;
   TrackingConfig tracking;
-  depth_safety::HealthConfig health;     ///< per scanner (scans and beams)
+  cell_model::HealthConfig health;     ///< per scanner (scans and beams)
   double max_scan_skew_s = 0.05;         ///< scans of the scanners this far apart (data time) count as one pair
   double max_joint_age_s = 0.2;          ///< steady time since the last joint state before the reference is stale
   ZoneConfig zones;
@@ -59,7 +59,7 @@ struct Evaluation
   std::size_t persons_in_cabin = 0;
   double min_robot_distance_m = -1.0;  ///< -1: nobody seen
   std::vector<Cluster> clusters;       ///< every intruder cluster (for rviz)
-  std::vector<depth_safety::HealthReport> health;  ///< per scanner, in config order
+  std::vector<cell_model::HealthReport> health;  ///< per scanner, in config order
 };
 
 /// Not thread-safe. Times: data stamps and steady arrival/now times, seconds.
@@ -68,7 +68,7 @@ class ScannerZones
 public:
   /// `scanners` in config order; `robot` names the robot's links and tools. Throws
   /// std::invalid_argument or cell_model::ModelError when something does not fit.
-  ScannerZones(const cell_model::CellModel& model, const depth_safety::RobotParts& robot, const ScannerZonesConfig& config,
+  ScannerZones(const cell_model::CellModel& model, const cell_model::RobotParts& robot, const ScannerZonesConfig& config,
                const std::vector<ScannerConfig>& scanners);
   ~ScannerZones();
 

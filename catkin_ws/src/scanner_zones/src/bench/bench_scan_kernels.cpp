@@ -34,7 +34,7 @@ struct Scans
   std::vector<Eigen::Isometry3d> poses;
   std::vector<Scan> scans;
   std::unique_ptr<ScannerZones> zones;  // its reference at the last scan's joint state
-  std::unique_ptr<depth_safety::RobotParts> robot;
+  std::unique_ptr<cell_model::RobotParts> robot;
   DetectionConfig detection;
 };
 
@@ -53,7 +53,7 @@ const Scans& scans()
     const sim::CellScanners cell = sim::cellScanners(sensors, sim::cellConfig());
     out.detection = cell.config.detection;
     const cell_model::CellModel& model = sim::cellModel();
-    out.robot = std::make_unique<depth_safety::RobotParts>(model, model.subtreeLinks("track_carriage"), cell_sim::shippedTools(), "tool_mount");
+    out.robot = std::make_unique<cell_model::RobotParts>(model, model.subtreeLinks("track_carriage"), cell_sim::shippedTools(), "tool_mount");
     out.scanners = cell.scanners;
     out.poses = cell.poses;
     const auto& index = cell.index;

@@ -46,6 +46,7 @@
 #include <tf2_eigen/tf2_eigen.h>
 #include <tf2_ros/transform_listener.h>
 
+#include "safety_channel/ros_node.h"
 #include "safety_channel/checked_tf_listener.h"
 #include "safety_channel/ros_params.h"
 #include "safety_channel/ros_diagnostics.h"
@@ -59,7 +60,7 @@
 #include <mutex>
 #include <sstream>
 
-#include "depth_safety/input_checks.h"
+#include "cell_model/input_checks.h"
 #include "scanner_zones/scanner_zones.h"
 
 namespace scanner_zones
@@ -68,14 +69,8 @@ namespace scanner_zones
 namespace
 {
 
-// Ages and watchdogs in steady time: the wall clock can step back and make stale data look fresh.
-double steadyNow()
-{
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-
-// Rejected inputs stay in the diagnostics' summary this long (steady s).
-constexpr double kRecentFaultS = 1.0;
+using safety_channel::kRecentFaultS;
+using safety_channel::steadyNow;
 
 bool knownPhase(const std::string& p) { return p == "SO" || p == "QA" || p == "AF" || p == "FP" || p == "MF"; }
 
@@ -93,11 +88,7 @@ geometry_msgs::Point point(const Eigen::Vector2d& p, double z = 0.0)
 class ScannerZonesNodelet : public nodelet::Nodelet
 {
 private:
-  [[noreturn]] void fail(const std::string& why)
-  {
-    NODELET_FATAL("%s: %s", getName().c_str(), why.c_str());
-    throw std::runtime_error(why);
-  }
+  [[noreturn]] void fail(const std::string& why) { safety_channel::failStartup(getName(), why); }
 
   void onInit() override
   {
@@ -199,7 +190,7 @@ private:
       }
       config.reference.plane_height_m = height;
       model_ = std::make_unique<cell_model::CellModel>(cell_model::CellModel::fromString(description));
-      robot_ = std::make_unique<depth_safety::RobotParts>(*model_, model_->subtreeLinks(root_link), tools, mount_link);
+      robot_ = std::make_unique<cell_model::RobotParts>(*model_, model_->subtreeLinks(root_link), tools, mount_link);
       core_ = std::make_unique<ScannerZones>(*model_, *robot_, config, scanners);
       scanner_configs_ = scanners;
       if (scanner_frames_.empty())
@@ -219,12 +210,11 @@ private:
       inputs.push_back(s.name + "/scan");
       scan_stamps_.emplace_back(max_future);
     }
-    faults_ = depth_safety::InputFaults(inputs);
+    faults_ = cell_model::InputFaults(inputs);
     // A joint state older than the newest is a fault (the next one is taken afresh).
-    joint_stamps_ = depth_safety::StampCheck(max_future, 0.0);
-    io_stamps_ = depth_safety::StampCheck(max_future, std::numeric_limits<double>::infinity(), true);  // a state, often latched without a stamp
-    tf_ = std::make_unique<tf2_ros::Buffer>();
-    tf_listener_ = std::make_unique<safety_channel::CheckedTransformListener>(*tf_);
+    joint_stamps_ = cell_model::StampCheck(max_future, 0.0);
+    io_stamps_ = cell_model::StampCheck(max_future, std::numeric_limits<double>::infinity(), true);  // a state, often latched without a stamp
+    tf_ = safety_channel::SharedTransforms::get();
     state_pub_ = nh.advertise<cell_msgs::ScannerZones>("scanner_zones/state", 20);
     state_telegram_.start(nh, "scanner_zones/state_telegram", getName(), key, receiver);
     markers_pub_ = nh.advertise<visualization_msgs::MarkerArray>("scanner_zones/markers", 2);
@@ -304,13 +294,13 @@ private:
       const std::string& frame = scanner_frames_[index];
       std::string problem = checkScan(config, scanFields(*m));
       if (problem.empty())
-        problem = depth_safety::checkFrame(m->header.frame_id, frame);
+        problem = cell_model::checkFrame(m->header.frame_id, frame);
       std::optional<Eigen::Isometry3d> pose;
       std::string tf_problem;
       if (problem.empty())
         try
         {
-          pose = tf2::transformToEigen(tf_->lookupTransform("cell", frame, ros::Time(0)));
+          pose = tf2::transformToEigen(tf_->buffer().lookupTransform("cell", frame, ros::Time(0)));
         }
         catch (const tf2::TransformException& e)
         {
@@ -345,7 +335,7 @@ private:
     if (model_->rootLink() != "cell")
       try
       {
-        core_->setRootPose(tf2::transformToEigen(tf_->lookupTransform("cell", model_->rootLink(), ros::Time(0))));
+        core_->setRootPose(tf2::transformToEigen(tf_->buffer().lookupTransform("cell", model_->rootLink(), ros::Time(0))));
       }
       catch (const tf2::TransformException& e)
       {
@@ -362,7 +352,7 @@ private:
   {
     guarded(kJoints, [&] {
       std::lock_guard<std::mutex> lock(mutex_);
-      std::string problem = depth_safety::checkJointState(*m);
+      std::string problem = cell_model::checkJointState(*m);
       if (problem.empty())
         problem = joint_stamps_.check(m->header.stamp.toSec(), ros::Time::now().toSec());
       joints_problem_ = problem;
@@ -394,7 +384,7 @@ private:
   {
     guarded(kIO, [&] {
       std::lock_guard<std::mutex> lock(mutex_);
-      std::string problem = depth_safety::checkCellIO(*m, tools_);
+      std::string problem = cell_model::checkCellIO(*m, tools_);
       if (problem.empty())
         problem = io_stamps_.check(m->header.stamp.toSec(), ros::Time::now().toSec());
       io_problem_ = problem;
@@ -622,7 +612,7 @@ private:
     if (!phase.last_rejection.empty())
       status.add("phase telegram last rejection", phase.last_rejection);
     status.add("state telegrams (" + state_telegram_.topic() + ")", state_telegram_.status());
-    depth_safety::addInputFaults(status, faults_);
+    cell_model::addInputFaults(status, faults_);
     if (e.ok)
     {
       const std::string summary = faults_.recentSummary(steadyNow(), kRecentFaultS);
@@ -634,7 +624,7 @@ private:
   }
 
   std::unique_ptr<cell_model::CellModel> model_;
-  std::unique_ptr<depth_safety::RobotParts> robot_;
+  std::unique_ptr<cell_model::RobotParts> robot_;
   static constexpr const char* kJoints = "joint_states";
   static constexpr const char* kIO = "cell/io";
   static constexpr const char* kPhase = "safety/phase_telegram";
@@ -644,8 +634,7 @@ private:
   std::vector<ScannerConfig> scanner_configs_;  // as the core has them (read-only after onInit)
   std::vector<std::string> tools_;
   std::string config_hash_;  // the zones file and the parameters in force
-  std::unique_ptr<tf2_ros::Buffer> tf_;
-  std::unique_ptr<safety_channel::CheckedTransformListener> tf_listener_;  // no /tf message can crash the manager
+  std::shared_ptr<safety_channel::SharedTransforms> tf_;  // the process's one (checked: no /tf message can crash the manager)
   ros::Publisher state_pub_, markers_pub_;
   std::vector<ros::Publisher> health_pubs_;
   std::vector<ros::Subscriber> scan_subs_;
@@ -664,9 +653,9 @@ private:
   double joints_arrival_ = 0.0;
   std::string tool_, phase_;
   std::string joints_problem_, io_problem_;  // why the newest one was rejected ("" when good)
-  std::vector<depth_safety::StampCheck> scan_stamps_;  // per scanner
-  depth_safety::StampCheck joint_stamps_, io_stamps_;
-  depth_safety::InputFaults faults_;
+  std::vector<cell_model::StampCheck> scan_stamps_;  // per scanner
+  cell_model::StampCheck joint_stamps_, io_stamps_;
+  cell_model::InputFaults faults_;
 };
 
 }  // namespace scanner_zones

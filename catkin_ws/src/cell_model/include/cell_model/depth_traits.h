@@ -8,7 +8,7 @@
 #include <limits>
 #include <string>
 
-namespace depth_safety
+namespace cell_model
 {
 
 template <typename T>
@@ -37,4 +37,4 @@ struct DepthTraits<float>
   static float invalid() { return std::numeric_limits<float>::quiet_NaN(); }
 };
 
-}  // namespace depth_safety
+}  // namespace cell_model

@@ -6,14 +6,13 @@
 #include <limits>
 #include <vector>
 
-#include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
 #include <sensor_msgs/JointState.h>
 
-#include "depth_safety/input_checks.h"
-#include "depth_safety/sensor_health.h"
+#include "cell_model/input_checks.h"
+#include "cell_model/sensor_health.h"
 
-using namespace depth_safety;
+using namespace cell_model;
 
 namespace
 {
@@ -138,18 +137,6 @@ sensor_msgs::Image goodImage(const std::string& encoding = "16UC1")
 }
 
 // As the simulator sends it.
-sensor_msgs::CameraInfo goodInfo()
-{
-  sensor_msgs::CameraInfo m;
-  m.width = 512;
-  m.height = 424;
-  m.distortion_model = "plumb_bob";
-  m.D.assign(5, 0.0);
-  m.K = { 365.456, 0, 254.878, 0, 365.456, 205.395, 0, 0, 1 };
-  m.P = { 365.456, 0, 254.878, 0, 0, 365.456, 205.395, 0, 0, 0, 1, 0 };
-  return m;
-}
-
 sensor_msgs::JointState goodJoints()
 {
   sensor_msgs::JointState m;
@@ -198,106 +185,6 @@ TEST(InputChecks, ImagesWhoseDataDoesNotHoldWhatTheHeaderSaysAreRejected)
   m.height = 2;
   m.data.clear();
   EXPECT_NE(checkImage(imageLayout(m)), "");
-}
-
-TEST(InputChecks, CameraInfoMustBeAUsablePinholeCamera)
-{
-  EXPECT_EQ(checkCameraInfo(cameraInfoFields(goodInfo())), "");
-  sensor_msgs::CameraInfo m = goodInfo();
-  m.P.fill(0.0);  // not given (the test nodes send none)
-  m.D.clear();
-  EXPECT_EQ(checkCameraInfo(cameraInfoFields(m)), "");
-  m = goodInfo();
-  m.K[0] = 0.0;
-  EXPECT_NE(checkCameraInfo(cameraInfoFields(m)).find("focal"), std::string::npos);
-  m = goodInfo();
-  m.K[4] = -365.0;
-  EXPECT_NE(checkCameraInfo(cameraInfoFields(m)).find("focal"), std::string::npos);
-  m = goodInfo();
-  m.K[2] = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_NE(checkCameraInfo(cameraInfoFields(m)).find("finite"), std::string::npos);
-  m = goodInfo();
-  m.K[8] = 0.0;
-  EXPECT_NE(checkCameraInfo(cameraInfoFields(m)), "");
-  m = goodInfo();
-  m.P[5] = 0.0;
-  EXPECT_NE(checkCameraInfo(cameraInfoFields(m)).find("P"), std::string::npos);
-  m = goodInfo();
-  m.P[3] = std::numeric_limits<double>::infinity();
-  EXPECT_NE(checkCameraInfo(cameraInfoFields(m)).find("P"), std::string::npos);
-  m = goodInfo();
-  m.D[1] = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_NE(checkCameraInfo(cameraInfoFields(m)).find("D"), std::string::npos);
-  m = goodInfo();
-  m.height = 0;
-  EXPECT_NE(checkCameraInfo(cameraInfoFields(m)), "");
-}
-
-TEST(InputChecks, ADistortedCameraIsRefused)
-{
-  // A raw image's camera_info (the Kinect V2 IR lens): the pinhole projection would misplace
-  // every pixel away from the centre.
-  sensor_msgs::CameraInfo m = goodInfo();
-  m.D = { 0.0905, -0.2669, 0.0, 0.0, 0.0955 };
-  const std::string why = checkCameraInfo(cameraInfoFields(m));
-  EXPECT_NE(why.find("distortion"), std::string::npos) << why;
-  EXPECT_NE(why.find("rectified"), std::string::npos) << why;
-}
-
-TEST(InputChecks, DriverCameraInfoOfARectifiedInputUsesPAndNoDistortion)
-{
-  // kinect2_bridge sends the raw camera's D with its rectified image; the image follows P.
-  sensor_msgs::CameraInfo m = goodInfo();
-  m.D = { 0.0905, -0.2669, 0.0, 0.0, 0.0955 };
-  m.P = { 360.0, 0, 250.0, 0, 0, 361.0, 210.0, 0, 0, 0, 1, 0 };
-  CameraInfoFields out;
-  EXPECT_EQ(adaptDriverCameraInfo(cameraInfoFields(m), true, out), "");
-  const std::array<double, 9> expected_k{ 360.0, 0, 250.0, 0, 361.0, 210.0, 0, 0, 1 };
-  EXPECT_EQ(out.K, expected_k);
-  EXPECT_EQ(out.D, std::vector<double>(5, 0.0));
-  EXPECT_EQ(checkCameraInfo(out), "");
-  // Not declared rectified: a distorted image, refused.
-  const std::string why = adaptDriverCameraInfo(cameraInfoFields(m), false, out);
-  EXPECT_NE(why.find("distorted image"), std::string::npos) << why;
-  // Rectified but no P, or P of a stereo pair's second camera: no projection to take.
-  sensor_msgs::CameraInfo no_p = m;
-  no_p.P.fill(0.0);
-  EXPECT_NE(adaptDriverCameraInfo(cameraInfoFields(no_p), true, out).find("no P"), std::string::npos);
-  sensor_msgs::CameraInfo stereo = m;
-  stereo.P[3] = -18.0;
-  EXPECT_NE(adaptDriverCameraInfo(cameraInfoFields(stereo), true, out).find("P is not"), std::string::npos);
-  // No distortion: passed on as it is, rectified or not.
-  for (bool rectified : { false, true })
-  {
-    EXPECT_EQ(adaptDriverCameraInfo(cameraInfoFields(goodInfo()), rectified, out), "");
-    EXPECT_EQ(out.K, cameraInfoFields(goodInfo()).K);
-  }
-}
-
-TEST(InputChecks, TheCameraModelIsPsAndKsWithoutP)
-{
-  struct Pinhole
-  {
-    int width = 0, height = 0;
-    double fx = 0, fy = 0, cx = 0, cy = 0;
-    double near_m = 0.25;  // what the caller set stays
-  };
-  sensor_msgs::CameraInfo m = goodInfo();
-  m.P = { 360.0, 0, 250.0, 0, 0, 361.0, 210.0, 0, 0, 0, 1, 0 };  // the rectified image's projection
-  const Pinhole k = intrinsicsFrom(cameraInfoFields(m), Pinhole());
-  EXPECT_EQ(k.width, 512);
-  EXPECT_EQ(k.height, 424);
-  EXPECT_EQ(k.fx, 360.0);
-  EXPECT_EQ(k.fy, 361.0);
-  EXPECT_EQ(k.cx, 250.0);
-  EXPECT_EQ(k.cy, 210.0);
-  EXPECT_EQ(k.near_m, 0.25);
-  m.P.fill(0.0);  // not given: K
-  const Pinhole from_k = intrinsicsFrom<Pinhole>(cameraInfoFields(m));
-  EXPECT_EQ(from_k.fx, 365.456);
-  EXPECT_EQ(from_k.fy, 365.456);
-  EXPECT_EQ(from_k.cx, 254.878);
-  EXPECT_EQ(from_k.cy, 205.395);
 }
 
 TEST(InputChecks, JointStatesNeedOneFiniteValuePerUniqueName)
@@ -407,4 +294,16 @@ TEST(InputChecks, RejectionsAreCountedPerInputWithTheLastReason)
   addInputFaults(status, f);
   EXPECT_EQ(status.values.at("a rejected"), "2");
   EXPECT_EQ(status.values.at("a last rejection"), "second");
+}
+
+TEST(InputChecks, TheSummaryNamesTheRecentlyRejectedInputsWithTheirLastReason)
+{
+  InputFaults faults({ "a", "b", "c" });
+  EXPECT_EQ(faults.recentSummary(10.0, 1.0), "");
+  faults.reject("a", "first", 9.0);
+  faults.reject("b", "old", 5.0);
+  faults.reject("a", "second", 9.5);
+  faults.reject("c", "third", 9.8);
+  EXPECT_EQ(faults.recentSummary(10.0, 1.0), "inputs rejected: a: second; c: third");
+  EXPECT_EQ(faults.recentSummary(20.0, 1.0), "");
 }

@@ -22,7 +22,7 @@
 #include <string>
 #include <vector>
 
-namespace depth_safety
+namespace cell_model
 {
 
 /// No camera of the cell has a side this long; a larger one is a corrupted header (and would
@@ -135,24 +135,6 @@ inline std::string checkCameraInfo(const CameraInfoFields& info)
         << "): the pipeline projects through a pinhole and needs a rectified image (a driver's raw image? "
            "launch/hardware.launch's depth input takes the rectified topic, e.g. kinect2_bridge's sd/image_depth_rect)";
   return why.str();
-}
-
-/// The one camera model of the pipeline: the pinhole a camera_info gives its (rectified) image,
-/// P's focal lengths and centre when P is given (the rectified image's projection, as
-/// image_geometry reads it), K's otherwise; into any type with width, height, fx, fy, cx, cy
-/// (DepthIntrinsics, depth_render::PinholeCamera, gesture_tracking::DepthCamera). For a
-/// camera_info checkCameraInfo() accepted: D is zero there, so K and P agree for a monocular one.
-template <class Intrinsics>
-Intrinsics intrinsicsFrom(const CameraInfoFields& info, Intrinsics k = Intrinsics())
-{
-  const bool p = std::any_of(info.P.begin(), info.P.end(), [](double v) { return v != 0.0; });
-  k.width = static_cast<int>(info.width);
-  k.height = static_cast<int>(info.height);
-  k.fx = p ? info.P[0] : info.K[0];
-  k.fy = p ? info.P[5] : info.K[4];
-  k.cx = p ? info.P[2] : info.K[2];
-  k.cy = p ? info.P[6] : info.K[5];
-  return k;
 }
 
 /// What the depth input adapter (launch/hardware.launch) makes of a driver's camera_info, into
@@ -354,4 +336,4 @@ void addInputFaults(Status& status, const InputFaults& faults)
   }
 }
 
-}  // namespace depth_safety
+}  // namespace cell_model

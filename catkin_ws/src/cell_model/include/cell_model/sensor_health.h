@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-namespace depth_safety
+namespace cell_model
 {
 
 struct HealthConfig
@@ -65,4 +65,4 @@ private:
 /// FNV-1a over the bytes, 8 at a time: cheap enough for every frame.
 std::uint64_t contentHash(const std::uint8_t* data, std::size_t bytes);
 
-}  // namespace depth_safety
+}  // namespace cell_model

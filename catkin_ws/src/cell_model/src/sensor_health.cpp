@@ -1,11 +1,11 @@
-#include "depth_safety/sensor_health.h"
+#include "cell_model/sensor_health.h"
 
 #include <cmath>
 #include <cstring>
 #include <sstream>
 #include <stdexcept>
 
-namespace depth_safety
+namespace cell_model
 {
 
 void HealthConfig::validate() const
@@ -107,4 +107,4 @@ std::uint64_t contentHash(const std::uint8_t* data, std::size_t bytes)
   return h;
 }
 
-}  // namespace depth_safety
+}  // namespace cell_model
