@@ -74,10 +74,10 @@ TEST(RenderInfo, ARenderInfoThatCannotBeUsedIsRefusedSayingWhy)
     { "NaN translation", [&](cell_msgs::RenderInfo& m) { m.root_T_optical.translation.y = nan; }, "a camera pose is not finite" },
     { "not a unit quaternion", [](cell_msgs::RenderInfo& m) { m.fixed_T_optical.rotation.w += 0.1; }, "not a unit quaternion" },
     { "all-zero quaternion", [](cell_msgs::RenderInfo& m) { m.root_T_optical.rotation = geometry_msgs::Quaternion(); m.root_T_optical.rotation.w = 0.0; }, "not a unit quaternion" },
-    { "fewer positions", [](cell_msgs::RenderInfo& m) { m.joint_positions.pop_back(); }, "4 joint names and 3 positions" },
-    { "a name twice", [](cell_msgs::RenderInfo& m) { m.joint_names[1] = m.joint_names[0]; }, "a joint name is empty or given twice" },
-    { "an empty name", [](cell_msgs::RenderInfo& m) { m.joint_names[2].clear(); }, "a joint name is empty or given twice" },
-    { "NaN position", [&](cell_msgs::RenderInfo& m) { m.joint_positions[3] = nan; }, "is not finite" },
+    { "fewer positions", [](cell_msgs::RenderInfo& m) { m.joint_positions.pop_back(); }, "joint positions: 4 names but 3 positions" },
+    { "a name twice", [](cell_msgs::RenderInfo& m) { m.joint_names[1] = m.joint_names[0]; }, "' twice" },
+    { "an empty name", [](cell_msgs::RenderInfo& m) { m.joint_names[2].clear(); }, "an empty joint name" },
+    { "NaN position", [&](cell_msgs::RenderInfo& m) { m.joint_positions[3] = nan; }, "position not finite" },
   };
   for (const Case& c : cases)
   {

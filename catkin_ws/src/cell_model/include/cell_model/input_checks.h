@@ -22,6 +22,8 @@
 #include <string>
 #include <vector>
 
+#include "cell_model/joint_states.h"
+
 namespace cell_model
 {
 
@@ -178,17 +180,12 @@ std::string checkJointState(const JointState& m)
     why << "a joint state has " << m.name.size() << " names and " << m.effort.size() << " efforts";
   if (!why.str().empty())
     return why.str();
-  std::set<std::string> seen;
+  const std::string positions = jointStateProblem(m.name, m.position);  // names and positions: as the merger takes them
+  if (!positions.empty())
+    return "a joint state: " + positions;
   for (std::size_t i = 0; i < m.name.size(); ++i)
-  {
-    if (m.name[i].empty())
-      return "a joint state has an empty joint name";
-    if (!seen.insert(m.name[i]).second)
-      return "a joint state names '" + m.name[i] + "' twice";
-    if (!std::isfinite(m.position[i]) || (!m.velocity.empty() && !std::isfinite(m.velocity[i])) ||
-        (!m.effort.empty() && !std::isfinite(m.effort[i])))
-      return "a joint state has a value of '" + m.name[i] + "' that is not finite";
-  }
+    if ((!m.velocity.empty() && !std::isfinite(m.velocity[i])) || (!m.effort.empty() && !std::isfinite(m.effort[i])))
+      return "a joint state has a velocity or effort of '" + m.name[i] + "' that is not finite";
   return "";
 }
 

@@ -48,6 +48,7 @@
 #include "cell_process/strategy.h"
 #include "cell_process/toolpath.h"
 #include "safety_channel/ros_channel.h"
+#include "safety_channel/ros_node.h"
 
 namespace cell_process
 {
@@ -208,23 +209,12 @@ public:
   }
 
 private:
-  [[noreturn]] void fail(const std::string& why)
-  {
-    ROS_FATAL("session executor: %s", why.c_str());
-    throw std::runtime_error(why);
-  }
+  [[noreturn]] void fail(const std::string& why) { safety_channel::failStartup("session executor", why); }
 
   template <class F>
-  void guarded(F&& f)
+  static void guarded(F&& f)
   {
-    try
-    {
-      f();
-    }
-    catch (const std::exception& e)
-    {
-      ROS_ERROR_THROTTLE(1.0, "session executor: %s", e.what());
-    }
+    safety_channel::guarded("session executor", "callback", std::forward<F>(f));
   }
 
   // A database call: on failure the session stops safely (the robot in a protective stop, the

@@ -41,6 +41,7 @@
 #include <vector>
 
 #include "cell_sim/stamp_order.h"
+#include "safety_channel/ros_node.h"
 #include "safety_channel/ros_params.h"
 
 namespace cell_sim
@@ -81,8 +82,7 @@ private:
     }
     catch (const std::exception& e)
     {
-      NODELET_FATAL("frame player: %s", e.what());
-      throw;
+      safety_channel::failStartup(getName(), e.what());
     }
     thread_ = std::thread([this] { play(); });
   }

@@ -43,6 +43,7 @@
 #include <thread>
 
 #include "safety_channel/ros_channel.h"
+#include "safety_channel/ros_node.h"
 #include "safety_channel/ros_params.h"
 
 #include <sys/resource.h>
@@ -226,10 +227,7 @@ private:
     realtime_ = boolParam(pnh, "realtime", true);
     pnh.param("nice", nice_, 10);
     if (nice_ < 0 || nice_ > 19)
-    {
-      NODELET_FATAL("parameter ~nice must be in [0, 19]");
-      throw std::runtime_error("parameter ~nice must be in [0, 19]");
-    }
+      fail("parameter ~nice must be in [0, 19]");
     lockstep_ = boolParam(pnh, "lockstep", false);
     pnh.param("lockstep_timeout_s", lockstep_timeout_s_, 10.0);  // how often a lockstep wait is reported
     exit_at_end_ = boolParam(pnh, "exit_at_end", true);
@@ -386,11 +384,7 @@ private:
     link_thread_.start();
   }
 
-  [[noreturn]] void fail(const std::string& why)
-  {
-    NODELET_FATAL("%s", why.c_str());
-    throw std::runtime_error(why);
-  }
+  [[noreturn]] void fail(const std::string& why) { safety_channel::failStartup(getName(), why); }
 
   // A bool parameter: absent gives `fallback`, anything but true or false refuses to start
   // (pnh.param would take "yes" or 1 silently as the default).

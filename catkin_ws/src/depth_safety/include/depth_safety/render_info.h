@@ -4,9 +4,9 @@
 #pragma once
 
 #include <cmath>
-#include <set>
 #include <string>
 
+#include "cell_model/joint_states.h"
 #include "depth_safety/camera_pipeline.h"
 
 namespace depth_safety
@@ -85,18 +85,8 @@ std::string checkRenderInfo(const Info& m, std::uint32_t max_side)
     return "render info: the focal lengths are not > 0";
   if (!render_info_detail::usable(m.root_T_optical) || !render_info_detail::usable(m.fixed_T_optical))
     return "render info: a camera pose is not finite or its rotation not a unit quaternion";
-  if (m.joint_names.size() != m.joint_positions.size())
-    return "render info: " + std::to_string(m.joint_names.size()) + " joint names and " + std::to_string(m.joint_positions.size()) +
-           " positions";
-  std::set<std::string> seen;
-  for (std::size_t i = 0; i < m.joint_names.size(); ++i)
-  {
-    if (m.joint_names[i].empty() || !seen.insert(m.joint_names[i]).second)
-      return "render info: a joint name is empty or given twice";
-    if (!std::isfinite(m.joint_positions[i]))
-      return "render info: the position of '" + m.joint_names[i] + "' is not finite";
-  }
-  return "";
+  const std::string joints = cell_model::jointStateProblem(m.joint_names, m.joint_positions);
+  return joints.empty() ? "" : "render info: joint positions: " + joints;
 }
 
 /// The RenderInputs of a message checkRenderInfo() accepted; `stamp_s` is its header's.

@@ -23,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "safety_channel/ros_node.h"
 #include "safety_channel/ros_params.h"
 
 namespace robot_interface
@@ -49,8 +50,7 @@ private:
     }
     catch (const std::invalid_argument& e)
     {
-      NODELET_FATAL("%s: %s", getName().c_str(), e.what());
-      throw std::runtime_error(e.what());
+      safety_channel::failStartup(getName(), e.what());
     }
     updater_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());
     updater_->setHardwareID(output_);
