@@ -39,6 +39,10 @@ public:
                                [this](const ros::MessageEvent<tf2_msgs::TFMessage const>& e) { onTf(e, true); }));
     spinner_ = std::make_unique<ros::AsyncSpinner>(1, &queue_);
     spinner_->start();
+    // As tf2_ros::TransformListener does with its thread: without it the buffer refuses every
+    // look-up with a timeout at once ("Do not call canTransform or lookupTransform with a
+    // timeout unless you are using another thread", logged at each call).
+    buffer_.setUsingDedicatedThread(true);
   }
   ~CheckedTransformListener()
   {
