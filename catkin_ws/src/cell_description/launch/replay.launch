@@ -77,8 +77,10 @@
        keys: each checks that a distance may step back at least as far as a frame may lag). The
        bag's /clock (rosbag play, 100 Hz) can reach the safety manager after the data it times: a
        distance "in the future" by a stalled clock message is that order too (a replay once saw
-       52 ms, and a joint state "in the future" by 104 ms at the depth pipeline under a fresh-clone
-       run's load): the future-stamp checks are widened to order_tolerance_s too. -->
+       52 ms, a joint state "in the future" by 104 ms at the depth pipeline under a fresh-clone
+       run's load, and a scan by 116 ms at the scanners and a camera's distance by 102 ms at the
+       fusion in another): the future-stamp checks are widened to order_tolerance_s too, in every
+       nodelet that checks them. -->
   <rosparam unless="$(eval float(order_tolerance_s) == 0)" subst_value="true">
     kinect_inner_left_distance: {max_frame_age_s: $(arg order_tolerance_s), max_stamp_step_back_s: $(arg step_back_s), max_future_stamp_s: $(arg order_tolerance_s)}
     kinect_inner_right_distance: {max_frame_age_s: $(arg order_tolerance_s), max_stamp_step_back_s: $(arg step_back_s), max_future_stamp_s: $(arg order_tolerance_s)}
@@ -88,8 +90,8 @@
     kinect_inner_right_robot_render: {max_future_stamp_s: $(arg order_tolerance_s)}
     kinect_inner_left_robot_filter: {max_future_stamp_s: $(arg order_tolerance_s)}
     kinect_inner_right_robot_filter: {max_future_stamp_s: $(arg order_tolerance_s)}
-    scanner_zones: {max_scan_skew_override_s: $(arg order_tolerance_s)}
-    distance_fusion: {max_frame_age_s: $(arg order_tolerance_s), max_stamp_step_back_s: $(arg step_back_s)}
+    scanner_zones: {max_scan_skew_override_s: $(arg order_tolerance_s), max_future_stamp_s: $(arg order_tolerance_s)}
+    distance_fusion: {max_frame_age_s: $(arg order_tolerance_s), max_stamp_step_back_s: $(arg step_back_s), max_future_stamp_s: $(arg order_tolerance_s)}
     safety_manager: {max_stamp_step_back_s: $(arg step_back_s), max_future_stamp_s: $(arg order_tolerance_s)}
   </rosparam>
   <node if="$(arg status)" pkg="cell_description" type="cell_status.py" name="cell_status" output="screen"/>
