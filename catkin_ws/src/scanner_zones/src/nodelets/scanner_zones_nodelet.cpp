@@ -54,7 +54,6 @@
 #include <visualization_msgs/MarkerArray.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <fstream>
 #include <mutex>
