@@ -846,44 +846,6 @@ GroundTruthSample CellSimulator::groundTruth(bool with_skeletons) const
   return g;
 }
 
-namespace
-{
-
-/// The pixels where a box (in its own frame, placed by optical_T_box) can show: the bounds of its
-/// corners' projections and a pixel more; the whole image when it reaches behind the near plane,
-/// nothing when it lies wholly before it or beyond the far one.
-cv::Rect projectedBounds(const depth_render::PinholeCamera& c, const Eigen::Isometry3d& optical_T_box,
-                         const Eigen::AlignedBox3f& box)
-{
-  const cv::Rect whole(0, 0, c.width, c.height);
-  if (box.isEmpty())
-    return cv::Rect();
-  double u_min = std::numeric_limits<double>::infinity(), u_max = -u_min, v_min = u_min, v_max = -u_min;
-  int in_front = 0, beyond = 0;
-  for (int i = 0; i < 8; ++i)
-  {
-    const Eigen::Vector3d p = optical_T_box * box.corner(static_cast<Eigen::AlignedBox3f::CornerType>(i)).cast<double>();
-    if (p.z() > c.far_m)
-      ++beyond;
-    if (p.z() <= c.near_m)
-      continue;
-    ++in_front;
-    u_min = std::min(u_min, c.fx * p.x() / p.z() + c.cx);
-    u_max = std::max(u_max, c.fx * p.x() / p.z() + c.cx);
-    v_min = std::min(v_min, c.fy * p.y() / p.z() + c.cy);
-    v_max = std::max(v_max, c.fy * p.y() / p.z() + c.cy);
-  }
-  if (in_front == 0 || beyond == 8)
-    return cv::Rect();
-  if (in_front < 8)
-    return whole;  // crosses the near plane: its projection is unbounded
-  const auto lo = [](double x) { return static_cast<int>(std::max(-1e6, std::floor(x))) - 1; };
-  const auto hi = [](double x) { return static_cast<int>(std::min(1e6, std::ceil(x))) + 2; };
-  return cv::Rect(cv::Point(lo(u_min), lo(v_min)), cv::Point(hi(u_max), hi(v_max))) & whole;
-}
-
-}  // namespace
-
 DepthFrame CellSimulator::renderCamera(CameraRuntime& camera)
 {
   Eigen::Isometry3d pose = camera.calibrated_pose;
@@ -963,7 +925,7 @@ DepthFrame CellSimulator::renderCamera(CameraRuntime& camera)
     const Eigen::Isometry3d optical_T_world = pose.inverse();
     cv::Rect region;
     for (std::size_t k = 0; k < moving_instances.size(); ++k)
-      region |= projectedBounds(pinhole, optical_T_world * moving_instances[k].world_T_mesh, moving_bounds[k]);
+      region |= depth_render::projectedBounds(pinhole, optical_T_world * moving_instances[k].world_T_mesh, moving_bounds[k]);
     // The labels only for the ground truth: the noise needs the depth alone.
     const bool labels = ground_truth_images_;
     layer.image.depth.copyTo(camera.render.depth);

@@ -3,6 +3,7 @@
 #include <GL/osmesa.h>
 #include <GL/gl.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -90,6 +91,36 @@ void requestLlvmpipeThreads(int threads)
 }
 
 }  // namespace
+
+cv::Rect projectedBounds(const PinholeCamera& c, const Eigen::Isometry3d& optical_T_box, const Eigen::AlignedBox3f& box)
+{
+  const cv::Rect whole(0, 0, c.width, c.height);
+  if (box.isEmpty())
+    return cv::Rect();
+  double u_min = std::numeric_limits<double>::infinity(), u_max = -u_min, v_min = u_min, v_max = -u_min;
+  int in_front = 0, beyond = 0;
+  for (int i = 0; i < 8; ++i)
+  {
+    const Eigen::Vector3d p = optical_T_box * box.corner(static_cast<Eigen::AlignedBox3f::CornerType>(i)).cast<double>();
+    if (p.z() > c.far_m)
+      ++beyond;
+    if (p.z() <= c.near_m)
+      continue;
+    ++in_front;
+    u_min = std::min(u_min, c.fx * p.x() / p.z() + c.cx);
+    u_max = std::max(u_max, c.fx * p.x() / p.z() + c.cx);
+    v_min = std::min(v_min, c.fy * p.y() / p.z() + c.cy);
+    v_max = std::max(v_max, c.fy * p.y() / p.z() + c.cy);
+  }
+  if (in_front == 0 || beyond == 8)
+    return cv::Rect();
+  if (in_front < 8)
+    return whole;  // crosses the near plane: its projection is unbounded
+  const auto lo = [](double x) { return static_cast<int>(std::max(-1e6, std::floor(x))) - 1; };
+  const auto hi = [](double x) { return static_cast<int>(std::min(1e6, std::ceil(x))) + 2; };
+  return cv::Rect(cv::Point(lo(u_min), lo(v_min)), cv::Point(hi(u_max), hi(v_max))) & whole;
+}
+
 
 class DepthRenderer::Impl
 {

@@ -104,9 +104,10 @@ RobotDepthModel::RobotDepthModel(const cell_model::CellModel& model, const std::
   for (std::size_t i = 0; i < links.size(); ++i)
     for (const auto& shape : model.loadShapes(cell_model::GeometrySet::Collision, { links[i] }))
     {
-      parts_.push_back({ i, shape.link, renderer_.addMesh(padMesh(shape.mesh, padding)), shape.origin });
+      const cell_model::TriangleMesh padded = padMesh(shape.mesh, padding);
+      parts_.push_back({ i, shape.link, renderer_.addMesh(padded), shape.origin, padded.bounds() });
       if (parts_info_.isTool(i))
-        parked_tools_.push_back({ i, shape.link, renderer_.addMesh(shape.mesh), shape.origin });
+        parked_tools_.push_back({ i, shape.link, renderer_.addMesh(shape.mesh), shape.origin, shape.mesh.bounds() });
     }
   const std::set<std::string> not_background(links.begin(), links.end());
   std::vector<std::string> background_links;
@@ -114,7 +115,7 @@ RobotDepthModel::RobotDepthModel(const cell_model::CellModel& model, const std::
     if (!not_background.count(link))
       background_links.push_back(link);
   for (const auto& shape : model.loadShapes(cell_model::GeometrySet::Collision, background_links))
-    background_.push_back({ 0, shape.link, renderer_.addMesh(shape.mesh), shape.origin });
+    background_.push_back({ 0, shape.link, renderer_.addMesh(shape.mesh), shape.origin, shape.mesh.bounds() });
   for (const auto& j : cell_model::jointsMoving(model, background_links))
     if (std::find(requiredJoints().begin(), requiredJoints().end(), j) == requiredJoints().end())
       background_joints_.push_back(j);
@@ -151,13 +152,43 @@ void RobotDepthModel::render(const depth_render::PinholeCamera& camera, const Ei
   const std::vector<Eigen::Isometry3d> poses = parts_info_.poses(q, mounted_tool);
   std::vector<depth_render::Instance> instances;
   instances.reserve(parts_.size());
+  const Eigen::Isometry3d optical_T_cell = cell_T_optical.inverse();
+  const cv::Rect whole(0, 0, camera.width, camera.height);
+  cv::Rect region;  // where the robot can show
   for (const auto& p : parts_)
     if (!parts_info_.isTool(p.part) || p.link == mounted_tool)
+    {
       instances.push_back({ p.mesh, poses[p.part] * p.origin, static_cast<std::uint16_t>(p.part + 1) });
-  renderer_.render(camera, cell_T_optical, instances, output_, link_labels != nullptr);
-  output_.depth.copyTo(depth_m);
-  if (link_labels)
-    output_.labels.copyTo(*link_labels);
+      if (!whole_image_ && region != whole)
+        region |= depth_render::projectedBounds(camera, optical_T_cell * instances.back().world_T_mesh, p.bounds);
+    }
+  const bool labels = link_labels != nullptr;
+  if (whole_image_ || region == whole)
+  {
+    renderer_.render(camera, cell_T_optical, instances, output_, labels);
+    output_.depth.copyTo(depth_m);
+    if (labels)
+      output_.labels.copyTo(*link_labels);
+    return;
+  }
+  // Outside the region nothing of the robot can show: 0 ("no robot") there.
+  depth_m.create(camera.height, camera.width, CV_32FC1);
+  depth_m.setTo(0.0f);
+  if (labels)
+  {
+    link_labels->create(camera.height, camera.width, CV_16UC1);
+    link_labels->setTo(0);
+  }
+  renderer_.renderRegion(camera, cell_T_optical, instances, region, output_, labels);  // checks as render() does
+  if (region.empty())
+    return;
+  cv::Mat depth_region = depth_m(region);
+  output_.depth.copyTo(depth_region);
+  if (labels)
+  {
+    cv::Mat labels_region = (*link_labels)(region);
+    output_.labels.copyTo(labels_region);
+  }
 }
 
 }  // namespace depth_safety

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -117,6 +118,69 @@ TEST(RobotDepthModel, AgreesWithTheSimulatorsRobotWithin1mm)
   }
   ASSERT_GT(both, 100000u);
   EXPECT_GT(static_cast<double>(agree) / both, 0.999) << agree << " of " << both;
+}
+
+TEST(RobotDepthModel, RendersOnlyWhereTheRobotCanShowAndGivesTheWholeImagesBytes)
+{
+  // Over the whole program, from every camera of the cell, with and without the tool, and from a
+  // camera among the links (the robot crosses its near plane) and one looking away (nothing to
+  // draw): the region render gives the whole render's depth and labels, byte for byte.
+  const auto sensors = cell_sim::loadSensorsConfig(package() + "/config/sensors.yaml");
+  cell_sim::Scenario scenario = cell_sim::loadScenario(package() + "/config/scenarios/default.yaml");
+  scenario.people.clear();
+  scenario.sensors.cameras.clear();  // the joints only: nothing rendered by the simulator
+  double loop_s = 0.5;
+  {
+    cell_sim::CellSimulator probe(cell(), sensors, scenario, depth_safety::testing::withoutSafetyManager());
+    const auto& program = probe.controller().program();
+    for (std::size_t i = 0; i < program.segmentCount(); ++i)
+      loop_s += program.segmentLength(i) / (program.segmentSpeed(i) / 1000.0);
+  }
+  scenario.duration_s = loop_s;
+  cell_sim::CellSimulator sim(cell(), sensors, scenario, depth_safety::testing::withoutSafetyManager());
+  RobotDepthModel region = makeModel(PaddingConfig()), whole = makeModel(PaddingConfig());
+  whole.setWholeImage(true);
+  std::vector<std::pair<depth_render::PinholeCamera, Eigen::Isometry3d>> views;
+  for (const auto& c : sensors.cameras)
+    views.push_back({ pinhole(c), cell().linkPoses({}, true).at(c.name + "_depth_optical_frame") });
+  const cell_model::LinkPoses at_zero = cell().linkPoses(simAxes(sim), true);
+  const Eigen::Isometry3d among_links = at_zero.at("link_3");  // inside the arm: parts behind and before the near plane
+  views.push_back({ pinhole(sensors.cameras[0]), among_links });
+  views.push_back({ pinhole(sensors.cameras[0]), views[0].second * Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitY()) });  // away
+  const auto same = [](const cv::Mat& a, const cv::Mat& b) {
+    return a.size() == b.size() && a.type() == b.type() && a.isContinuous() && b.isContinuous() &&
+           std::memcmp(a.data, b.data, a.total() * a.elemSize()) == 0;
+  };
+  std::size_t compared = 0, with_robot = 0, partial = 0, empty = 0;
+  double next_s = 0.0;
+  cv::Mat d_region, l_region, d_whole, l_whole;
+  while (!sim.finished())
+  {
+    sim.step();
+    if (sim.time() < next_s)
+      continue;
+    next_s += 0.5;
+    for (std::size_t k = 0; k < views.size(); ++k)
+      for (const std::string tool : { scenario.robot.tool, std::string() })
+      {
+        const auto& [camera, pose] = views[k];
+        region.render(camera, pose, simAxes(sim), tool, d_region, &l_region);
+        whole.render(camera, pose, simAxes(sim), tool, d_whole, &l_whole);
+        ASSERT_TRUE(same(d_region, d_whole)) << "depth at t " << sim.time() << " s, view " << k << ", tool '" << tool << "'";
+        ASSERT_TRUE(same(l_region, l_whole)) << "labels at t " << sim.time() << " s, view " << k;
+        region.render(camera, pose, simAxes(sim), tool, d_region);  // the depth alone
+        ASSERT_TRUE(same(d_region, d_whole)) << "depth only at t " << sim.time() << " s, view " << k;
+        ++compared;
+        const int robot_pixels = cv::countNonZero(l_whole);
+        with_robot += robot_pixels > 0 ? 1 : 0;
+        partial += robot_pixels > 0 && robot_pixels < camera.width * camera.height / 2 ? 1 : 0;
+        empty += robot_pixels == 0 ? 1 : 0;
+      }
+  }
+  std::printf("%zu renders compared: %zu with the robot in view (%zu on under half the image), %zu without\n", compared,
+              with_robot, partial, empty);
+  EXPECT_GT(partial, 100u) << "renders of a robot on part of the image (where the region matters)";
+  EXPECT_GT(empty, 0u) << "the view away draws nothing";
 }
 
 TEST(RobotFilter, RemovesTheRobotAndKeepsThePerson)

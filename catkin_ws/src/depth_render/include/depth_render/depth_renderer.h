@@ -39,6 +39,13 @@ struct PinholeCamera : cell_model::PinholeIntrinsics
   double far_m = 12.0;  ///< metres, > near_m
 };
 
+/// The pixels where a box (in its own frame, placed by optical_T_box in the camera's optical
+/// frame) can show: the bounds of its corners' projections and a pixel more, clipped to the image;
+/// the whole image when the box reaches behind the near plane (its projection is unbounded there),
+/// an empty rectangle when it lies wholly before the near plane or beyond the far one, or is
+/// empty. What DepthRenderer::renderRegion needs to draw the box's contents exactly.
+cv::Rect projectedBounds(const PinholeCamera& camera, const Eigen::Isometry3d& optical_T_box, const Eigen::AlignedBox3f& box);
+
 /// Handle of a mesh uploaded with DepthRenderer::addMesh; valid only for that renderer.
 using MeshId = int;
 

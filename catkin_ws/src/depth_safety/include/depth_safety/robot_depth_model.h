@@ -51,9 +51,14 @@ public:
   /// 0 where there is no robot, aligned pixel for pixel with the camera.
   /// `link_labels` (optional): CV_16UC1, 1 + the index in partLinks() of the robot part seen at
   /// each pixel, 0 where there is no robot.
+  /// Only the pixels inside the projection of the parts' bounding boxes are rasterised and read
+  /// back (depth_render::projectedBounds; the rest is 0): the same images as a whole-image render,
+  /// byte for byte, at a fraction of the cost when the robot fills a fraction of the view.
   void render(const depth_render::PinholeCamera& camera, const Eigen::Isometry3d& cell_T_optical,
               const cell_model::JointPositions& q, const std::string& mounted_tool, cv::Mat& depth_m,
               cv::Mat* link_labels = nullptr);
+  /// render() drawing the whole image (the reference the region render is tested against).
+  void setWholeImage(bool whole) { whole_image_ = whole; }
 
   /// Renders the static cell: every link with geometry that is neither a robot link nor a tool
   /// (cabin, floor, table, part, depot, doors at their positions in `q`, missing joints at 0),
@@ -76,6 +81,7 @@ private:
     std::string link;
     depth_render::MeshId mesh;
     Eigen::Isometry3d origin;
+    Eigen::AlignedBox3f bounds;  // of the mesh as uploaded (padded for the robot), in its own frame
   };
   cell_model::RobotParts parts_info_;
   std::vector<Part> parts_;          // robot and tool meshes (padded)
@@ -84,6 +90,7 @@ private:
   std::vector<std::string> background_joints_;
   depth_render::DepthRenderer renderer_;
   depth_render::RenderOutput output_;
+  bool whole_image_ = false;
 };
 
 }  // namespace depth_safety

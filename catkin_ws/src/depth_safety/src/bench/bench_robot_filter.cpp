@@ -38,19 +38,6 @@ int main(int argc, char** argv)
   cv::Mat virt, labels, filtered(frame.image.size(), frame.image.type());
   std::vector<double> render_ms, filter_ms;
   RobotFilterStats stats;
-  for (int i = 0; i < frames; ++i)
-  {
-    q["joint_1"] += 1e-4;  // a new pose each frame, as with live joint states
-    const auto t0 = std::chrono::steady_clock::now();
-    model.render(camera, sim.calibratedCameraPose("kinect_inner_left"), q, "spindle", virt, &labels);
-    const auto t1 = std::chrono::steady_clock::now();
-    stats = filterRobot<std::uint16_t>(frame.image.ptr<std::uint16_t>(), frame.image.step, virt.ptr<float>(), virt.step,
-                                       frame.image.cols, frame.image.rows, RobotFilterConfig(), filtered.ptr<std::uint16_t>(),
-                                       filtered.step);
-    const auto t2 = std::chrono::steady_clock::now();
-    render_ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
-    filter_ms.push_back(std::chrono::duration<double, std::milli>(t2 - t1).count());
-  }
   auto summary = [](std::vector<double> v) {
     std::sort(v.begin(), v.end());
     double mean = 0;
@@ -58,10 +45,37 @@ int main(int argc, char** argv)
       mean += x;
     return std::make_pair(mean / v.size(), v[v.size() * 95 / 100]);
   };
-  const auto r = summary(render_ms), f = summary(filter_ms);
+  // The region render (what the pipeline runs) and the whole-image render (the reference it
+  // equals, test_robot_filter), interleaved in rounds so that both meet the same machine.
+  std::vector<double> whole_ms;
+  const auto joint_1 = q["joint_1"];
+  for (int round = 0; round < 3; ++round)
+    for (const bool whole : { false, true })
+    {
+      model.setWholeImage(whole);
+      q["joint_1"] = joint_1;
+      for (int i = 0; i < frames / 3; ++i)
+      {
+        q["joint_1"] += 1e-4;  // a new pose each frame, as with live joint states
+        const auto t0 = std::chrono::steady_clock::now();
+        model.render(camera, sim.calibratedCameraPose("kinect_inner_left"), q, "spindle", virt, &labels);
+        const auto t1 = std::chrono::steady_clock::now();
+        (whole ? whole_ms : render_ms).push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+        if (whole)
+          continue;
+        stats = filterRobot<std::uint16_t>(frame.image.ptr<std::uint16_t>(), frame.image.step, virt.ptr<float>(), virt.step,
+                                           frame.image.cols, frame.image.rows, RobotFilterConfig(), filtered.ptr<std::uint16_t>(),
+                                           filtered.step);
+        const auto t2 = std::chrono::steady_clock::now();
+        filter_ms.push_back(std::chrono::duration<double, std::milli>(t2 - t1).count());
+      }
+    }
+  const auto r = summary(render_ms), w = summary(whole_ms), f = summary(filter_ms);
   std::printf("bench_robot_filter: 512x424, %d frames, robot covers %zu pixels (%.1f %%)\n", frames, stats.robot_pixels,
               100.0 * stats.robot_pixels / (512.0 * 424.0));
-  std::printf("  render + readback: mean %.2f ms, p95 %.2f ms; filter (eq. 5): mean %.2f ms, p95 %.2f ms; total mean %.2f ms\n",
-              r.first, r.second, f.first, f.second, r.first + f.first);
+  std::printf("  render + readback (the robot's region): mean %.2f ms, p95 %.2f ms; the whole image: mean %.2f ms, p95 %.2f ms "
+              "(%.2fx)\n", r.first, r.second, w.first, w.second, w.first / r.first);
+  std::printf("  filter (eq. 5): mean %.2f ms, p95 %.2f ms; render and filter: mean %.2f ms\n", f.first, f.second,
+              r.first + f.first);
   return 0;
 }
