@@ -3,7 +3,9 @@
 #   docker build -f docker/Dockerfile -t cell-stack .
 #   docker run --rm cell-stack                 # ./cell test
 #   docker run --rm -it cell-stack ./cell run  # the simulated cell, headless
-FROM debian:bookworm
+# Debian 12 (bookworm) with Node.js 20 (the HMI's browser tests need it; Debian 12's own is 18);
+# everything else comes from Debian's archives through scripts/install_deps.sh.
+FROM node:20-bookworm
 
 ENV DEBIAN_FRONTEND=noninteractive LANG=C.UTF-8
 WORKDIR /cell

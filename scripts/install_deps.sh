@@ -40,8 +40,12 @@ PACKAGES=(
   # the polishing process: its database (SOCI over SQLite and PostgreSQL; a PostgreSQL server for
   # the tests, started in a temporary folder) and the X3P files (zip)
   libsoci-dev libpq-dev libssl-dev libsqlite3-dev sqlite3 postgresql libzip-dev
-  # the robot interface: Robot Web Services over HTTP with Digest authentication
-  libcpp-httplib-dev
+  # the robot interface: Robot Web Services over HTTP with Digest authentication; the HMI's
+  # HTTP server (cpp-httplib, Server-Sent Events) and JSON
+  libcpp-httplib-dev nlohmann-json3-dev
+  # the HMI's browser tests: Debian's Chromium, driven by playwright-core (npm, lockfile) through
+  # its executablePath (Node.js >= 20 and npm run them: ./cell checks, see browser_deps)
+  chromium
   # review: rviz headless, screenshots, plots
   rviz xvfb x11-utils libgl1-mesa-dri imagemagick python3-matplotlib python3-numpy python3-yaml
 )

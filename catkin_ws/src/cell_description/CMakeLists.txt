@@ -94,6 +94,8 @@ if(CATKIN_ENABLE_TESTING)
   # intervention (about 400 simulated seconds); and the database failing in the middle of one.
   add_rostest(test/process_session.test)
   add_rostest(test/process_db_failure.test)
+  # The HMI in a real browser (cell_hmi; playwright-core and Debian's chromium), then killed.
+  add_rostest(test/hmi_browser.test)
   add_rostest_gtest(test_lockstep_matches_core test/sim_lockstep.test test/nodes/lockstep_matches_core.cpp)
   target_link_libraries(test_lockstep_matches_core ${catkin_LIBRARIES})
 

@@ -22,6 +22,7 @@
   <exec_depend>safety_manager</exec_depend>
   <exec_depend>gesture_tracking</exec_depend>
   <exec_depend>cell_process</exec_depend>
+  <exec_depend>cell_hmi</exec_depend>
   <exec_depend>robot_interface</exec_depend>
   <exec_depend>rosbag</exec_depend>
   <exec_depend>rospy</exec_depend>

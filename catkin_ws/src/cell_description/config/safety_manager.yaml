@@ -24,7 +24,7 @@ phase_receiver: /scanner_zones  # receiver of safety/phase_telegram (the scanner
 distance_senders: [/distance_fusion]
 scanner_senders: [/scanner_zones]
 command_senders: [/gesture_commander]
-request_senders: [/safety_request, /session_executor]  # resets, starts, stops and phases: `rosrun safety_manager safety_request reset`; the polishing session executor (phases, stops)
+request_senders: [/safety_request, /session_executor, /cell_hmi]  # resets, starts, stops and phases: `rosrun safety_manager safety_request reset`; the polishing session executor (phases, stops); the HMI (an operator's start and reset, which the rules still decide)
 rate_hz: 100.0                # speed commands at least this often (steady timer)
 inputs:                       # each must keep coming at least this often (steady s); set for the
                               # simulated cell on 2 cores, where the manager's threads stall up to

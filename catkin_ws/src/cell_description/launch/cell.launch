@@ -40,6 +40,9 @@
   <arg name="strategy" default="" doc="process: load this strategy at start and run it in cascade (e.g. $(find cell_process)/strategies/mould_insert_A.yaml)"/>
   <arg name="database_url" default="sqlite://$(arg data_dir)/process.db" doc="process: the cell's database (sqlite:///path or postgresql://user@host/db)"/>
   <arg name="process_config" default="$(find cell_description)/config/process" doc="process: the catalogue (parameters.yaml), thresholds.yaml, qa_model.yaml and warehouse.yaml"/>
+  <arg name="hmi" default="false" doc="the cell's HMI in the browser (launch/include/hmi.launch): prints its URL; with process:=true the sessions too"/>
+  <arg name="hmi_address" default="127.0.0.1" doc="hmi: the address it listens on (another than the loopback is a warning)"/>
+  <arg name="hmi_port" default="8080" doc="hmi: its TCP port"/>
   <arg name="demo_operator" default="$(eval arg('strategy') != '')" doc="process: a scripted operator who intervenes once during the second QA and confirms (scripts/demo_operator.py); off for tests that are the operator themselves"/>
 
   <!-- Everything runs on the simulator's /clock. -->
@@ -124,5 +127,12 @@
     <arg name="camera_frame_suffix" value="$(eval '_ir_optical_frame' if arg('layout') == 'drivers' else '_depth_optical_frame')"/>
     <arg name="scan_topic" value="$(eval 'sick_safetyscanners/scan' if arg('layout') == 'drivers' else 'scan')"/>
     <arg name="scanner_frame_suffix" value="$(eval '_scan' if arg('layout') == 'drivers' else '_link')"/>
+  </include>
+  <include if="$(arg hmi)" file="$(find cell_description)/launch/include/hmi.launch">
+    <arg name="address" value="$(arg hmi_address)"/>
+    <arg name="port" value="$(arg hmi_port)"/>
+    <arg name="database_url" value="$(arg database_url)"/>
+    <arg name="key_file" value="$(arg key_file)"/>
+    <arg name="initial_password_file" value="$(arg data_dir)/hmi_initial_password"/>
   </include>
 </launch>

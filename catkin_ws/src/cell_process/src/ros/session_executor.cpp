@@ -981,7 +981,7 @@ private:
           s.strategy_id = strategy_id;
           s.modality = modalityName(modality);
           s.cell_id = cell_id_;
-          s.user = user_;
+          s.user = session_user_.empty() ? user_ : session_user_;
           session_id = db_->beginSession(s);
         }
       });
@@ -1032,7 +1032,10 @@ private:
         else if (!req.modality.empty() && req.modality != "cascade")
           why = "modality '" + req.modality + "' unknown (cascade or single)";
         if (why.empty())
+        {
+          session_user_ = who;  // the session's user in the database: who loaded it
           ok = load(req.strategy_file, modality, std::vector<std::size_t>(req.steps.begin(), req.steps.end()), req.session_id, &why);
+        }
       }
       else if (req.command == "close")
       {
@@ -1193,6 +1196,7 @@ private:
   Catalogue catalogue_;
   Thresholds thresholds_;
   std::string url_, cell_id_, user_;
+  std::string session_user_;  // who asked for the load being done (the service's user)
   std::unique_ptr<Database> db_;
   bool db_ok_ = true;
   static constexpr std::size_t kMaxBacklog = 100000;

@@ -1,0 +1,116 @@
+#!/usr/bin/env python3
+"""rostest: the HMI in a real browser, then the HMI killed.
+1. Runs the browser suite (catkin_ws/src/cell_hmi/test/browser/hmi_browser.mjs: playwright-core
+   driving Debian's chromium) against the running cell and the HMI: login, the shipped session,
+   a parameter, an intervention, a refused request with its reason, the after-process view, the
+   CSV. It prints the latency from a ROS message at the HMI to the page updated.
+2. kill -9 of the HMI: the safety manager's speed commands go on at their rate, its state and the
+   robot's stay what they were, and the robot's safety link stays up (a web server's death is no
+   event of the safety chain)."""
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+import unittest
+import urllib.request
+
+import rospy
+import rostest
+from cell_msgs.msg import RobotStatus, SafetyState, SpeedCommand
+
+
+class Watch:
+    def __init__(self):
+        self.lock = threading.Lock()
+        self.samples = []  # (wall time, what)
+        rospy.Subscriber("/safety/state", SafetyState, lambda m: self.add(("safety", m.state)), queue_size=100)
+        rospy.Subscriber("/robot/status", RobotStatus,
+                         lambda m: self.add(("robot", m.state, bool(m.safety_link_ok), bool(m.motors_on))), queue_size=100)
+        rospy.Subscriber("/safety/speed_command", SpeedCommand, lambda m: self.add(("speed",)), queue_size=100)
+
+    def add(self, what):
+        with self.lock:
+            self.samples.append((time.time(), what))
+
+    def last_state(self):
+        with self.lock:
+            for _, w in reversed(self.samples):
+                if w[0] == "safety":
+                    return w[1]
+        return None
+
+    def between(self, t0, t1):
+        with self.lock:
+            return [w for t, w in self.samples if t0 <= t < t1]
+
+
+def hmi_pids():
+    out = subprocess.run(["pgrep", "-f", "__name:=cell_hmi"], capture_output=True, text=True).stdout.split()
+    return [int(p) for p in out]
+
+
+class HmiBrowser(unittest.TestCase):
+    def test_browser_suite_then_a_killed_hmi_changes_nothing(self):
+        url = rospy.get_param("~url")
+        out_dir = rospy.get_param("~out_dir")
+        watch = Watch()
+        deadline = time.time() + 120
+        password = None
+        while time.time() < deadline and password is None:
+            try:
+                with open(rospy.get_param("~password_file")) as f:
+                    password = f.read().split()[1]
+                urllib.request.urlopen(url, timeout=2).read()
+            except Exception:
+                password = None
+                time.sleep(0.5)
+        self.assertIsNotNone(password, "the HMI did not come up (or made no first supervisor) within 120 s")
+        # The cell settled first (the safety manager out of STARTING, moving at full speed).
+        settle = time.time() + 120
+        while time.time() < settle and watch.last_state() != "FULL_SPEED":
+            time.sleep(0.2)
+        self.assertEqual(watch.last_state(), "FULL_SPEED", "the cell did not settle at full speed within 120 s")
+        env = dict(os.environ, HMI_SUPERVISOR_PASSWORD=password)
+        script = rospy.get_param("~script")
+        # The browser stands in for the operator's panel, a computer of its own in a real cell:
+        # here it shares the cell's 2 cores, so it runs niced (Chromium inherits it) and cannot
+        # starve the simulator into stale sensors.
+        proc = subprocess.run(["nice", "-n", "15", "node", script, url, out_dir], env=env, cwd=os.path.dirname(script),
+                              capture_output=True, text=True, timeout=480)
+        sys.stdout.write(proc.stdout)
+        sys.stderr.write(proc.stderr)
+        self.assertEqual(proc.returncode, 0, "the browser suite failed:\n" + proc.stdout[-3000:] + proc.stderr[-2000:])
+
+        # kill -9 of the HMI.
+        pids = hmi_pids()
+        self.assertTrue(pids, "the HMI process is running")
+        time.sleep(3.0)
+        t_kill = time.time()
+        for p in pids:
+            os.kill(p, signal.SIGKILL)
+        time.sleep(3.0)
+        t_end = time.time()
+        self.assertFalse(hmi_pids(), "the HMI is gone")
+        before, after = watch.between(t_kill - 3.0, t_kill), watch.between(t_kill, t_end)
+        speed_before = sum(1 for w in before if w[0] == "speed")
+        speed_after = sum(1 for w in after if w[0] == "speed")
+        print("speed commands in the 3 s before the kill: %d, after: %d" % (speed_before, speed_after))
+        self.assertGreater(speed_before, 100)
+        self.assertGreaterEqual(speed_after, 0.8 * speed_before, "the safety manager's commands go on")
+        states_before = {w[1] for w in before if w[0] == "safety"}
+        states_after = {w[1] for w in after if w[0] == "safety"}
+        robot_before = {w[1:] for w in before if w[0] == "robot"}
+        robot_after = {w[1:] for w in after if w[0] == "robot"}
+        print("safety states before: %s, after: %s; robot before: %s, after: %s" %
+              (sorted(states_before), sorted(states_after), sorted(robot_before), sorted(robot_after)))
+        self.assertTrue(states_after, "the safety state keeps coming")
+        self.assertTrue(states_after <= states_before, "no new safety state after the kill")
+        self.assertTrue(robot_after and robot_after <= robot_before, "the robot's state, link and motors as before")
+        self.assertTrue(all(r[1] for r in robot_after), "the robot's safety link stays up")
+
+
+if __name__ == "__main__":
+    rospy.init_node("test_hmi_browser")
+    rostest.rosrun("cell_description", "hmi_browser", HmiBrowser, sys.argv)

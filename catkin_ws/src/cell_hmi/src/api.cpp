@@ -1,0 +1,503 @@
+#include "cell_hmi/api.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+
+#include "cell_process/database.h"
+#include "cell_process/qa_files.h"
+
+namespace cell_hmi
+{
+namespace
+{
+
+using nlohmann::json;
+
+Response jsonResponse(int status, const json& body)
+{
+  Response r;
+  r.status = status;
+  r.body = body.dump();
+  return r;
+}
+
+const std::vector<std::string> kSessionCommands = { "start", "pause", "resume", "intervene", "confirm", "abort" };
+
+std::optional<double> number(const json& body, const char* key)
+{
+  if (!body.contains(key) || !body[key].is_number())
+    return std::nullopt;
+  return body[key].get<double>();
+}
+
+std::string text(const json& body, const char* key)
+{
+  return body.contains(key) && body[key].is_string() ? body[key].get<std::string>() : std::string();
+}
+
+json optionalJson(const std::optional<double>& v) { return v ? json(*v) : json(); }
+
+}  // namespace
+
+std::optional<std::pair<bool, std::string>> safetyAnswer(const std::string& cause, const std::string& sender, std::uint32_t id)
+{
+  const std::string head = "request " + std::to_string(id) + " from " + sender;
+  if (cause.compare(0, head.size(), head) != 0 || (cause.size() > head.size() && cause[head.size()] != ' ' && cause[head.size()] != ':'))
+    return std::nullopt;
+  const auto colon = cause.find(": ", head.size());
+  if (colon == std::string::npos)
+    return std::nullopt;
+  const std::string what = cause.substr(colon + 2);
+  const auto refused = what.find("refused");
+  if (refused != std::string::npos)
+  {
+    const auto why = what.find("refused: ");
+    return std::make_pair(false, why == std::string::npos ? what : what.substr(why + 9));
+  }
+  return std::make_pair(true, what);
+}
+
+Response errorResponse(int status, const std::string& message) { return jsonResponse(status, { { "error", message } }); }
+
+std::string cookieValue(const std::string& header, const std::string& name)
+{
+  std::size_t pos = 0;
+  while (pos < header.size())
+  {
+    std::size_t end = header.find(';', pos);
+    if (end == std::string::npos)
+      end = header.size();
+    std::string item = header.substr(pos, end - pos);
+    const auto first = item.find_first_not_of(' ');
+    item = first == std::string::npos ? "" : item.substr(first);
+    if (item.compare(0, name.size() + 1, name + "=") == 0)
+      return item.substr(name.size() + 1);
+    pos = end + 1;
+  }
+  return "";
+}
+
+Api::Api(ApiOptions options, Backend& backend, LiveState& live, cell_process::Database& db)
+  : options_(std::move(options)), backend_(backend), live_(live), db_(db)
+{
+}
+
+void Api::addUser(cell_process::Database& db, const std::string& name, Role role, const std::string& password, double now_s)
+{
+  if (const std::string p = userNameProblem(name); !p.empty())
+    throw std::invalid_argument(p);
+  if (const std::string p = passwordProblem(password); !p.empty())
+    throw std::invalid_argument(p);
+  if (db.user(name))
+    throw std::invalid_argument("user '" + name + "' exists");
+  cell_process::UserRecord u;
+  u.name = name;
+  u.role = roleName(role);
+  u.password_hash = hashPassword(password);
+  u.created_s = u.updated_s = now_s;
+  db.addUser(u);
+}
+
+void Api::audit(const std::string& user, const std::string& action, const std::string& details)
+{
+  cell_process::AuditRecord a;
+  a.time_s = options_.wall_s();
+  a.user = user;
+  a.action = action;
+  a.details = details;
+  std::lock_guard<std::mutex> lock(db_mutex_);
+  db_.addAudit(a);
+}
+
+std::optional<Login> Api::loginOf(const Request& request)
+{
+  const auto c = request.headers.find("cookie");
+  if (c == request.headers.end())
+    return std::nullopt;
+  const std::string token = cookieValue(c->second, "hmi_session");
+  if (token.empty())
+    return std::nullopt;
+  return sessions_.find(token, options_.steady_s());
+}
+
+std::vector<std::string> Api::strategies() const
+{
+  std::vector<std::string> out;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(options_.strategies_dir, ec))
+    if (e.is_regular_file() && e.path().extension() == ".yaml")
+      out.push_back(e.path().stem().string());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+Response Api::handle(const Request& request)
+{
+  try
+  {
+    Response r = route(request);
+    r.headers["Cache-Control"] = "no-store";
+    return r;
+  }
+  catch (const cell_process::DatabaseError& e)
+  {
+    return errorResponse(503, std::string("the database: ") + e.what());
+  }
+  catch (const std::exception& e)
+  {
+    return errorResponse(500, e.what());
+  }
+}
+
+Response Api::login(const Request& request)
+{
+  json body = json::parse(request.body, nullptr, false);
+  if (body.is_discarded() || !body.is_object())
+    return errorResponse(400, "the body is not a JSON object");
+  const std::string user = text(body, "user"), password = text(body, "password");
+  if (user.empty() || password.empty() || user.size() > 64 || password.size() > 256)
+    return errorResponse(400, "user and password are needed");
+  const double now = options_.steady_s();
+  if (const double wait = limiter_.waitS(user, request.client, now); wait > 0.0)
+  {
+    Response r = errorResponse(429, "too many failed logins: wait " + std::to_string(static_cast<int>(std::ceil(wait))) + " s");
+    r.headers["Retry-After"] = std::to_string(static_cast<int>(std::ceil(wait)));
+    return r;
+  }
+  std::optional<cell_process::UserRecord> record;
+  {
+    std::lock_guard<std::mutex> lock(db_mutex_);
+    record = db_.user(user);
+  }
+  const std::optional<Role> role = record ? parseRole(record->role) : std::nullopt;
+  // An unknown name costs a hash too: the answer's time does not tell which names exist.
+  const bool ok = record && role ? verifyPassword(record->password_hash, password)
+                                 : (verifyPassword(hashPassword("not a user's password"), password), false);
+  if (!ok)
+  {
+    limiter_.failed(user, request.client, options_.steady_s());
+    audit(user, "login failed", "from " + request.client);
+    return errorResponse(401, "wrong user name or password");
+  }
+  limiter_.succeeded(user, request.client);
+  const std::string token = sessions_.open(user, *role, options_.steady_s());
+  const auto login = sessions_.find(token, options_.steady_s());
+  audit(user, "login", "from " + request.client);
+  Response r = jsonResponse(200, { { "user", user }, { "role", roleName(*role) }, { "csrf", login->csrf } });
+  r.set_cookies.push_back("hmi_session=" + token + "; Path=/; HttpOnly; SameSite=Strict");
+  return r;
+}
+
+Response Api::route(const Request& request)
+{
+  const std::string& path = request.path;
+  const bool post = request.method == "POST";
+  if (request.method != "GET" && !post)
+    return errorResponse(405, "method not allowed");
+  if (request.body.size() > options_.max_body_bytes)
+    return errorResponse(413, "the body is larger than " + std::to_string(options_.max_body_bytes) + " bytes");
+  if (path == "/api/login" && post)
+    return login(request);
+
+  const std::optional<Login> who = loginOf(request);
+  if (!who)
+    return errorResponse(401, "not logged in");
+  if (post)
+  {
+    const auto csrf = request.headers.find("x-csrf-token");
+    if (csrf == request.headers.end() || !sameSecret(csrf->second, who->csrf))
+      return errorResponse(403, "the request has no valid CSRF token");
+  }
+  json body = json::object();
+  if (post && !request.body.empty())
+  {
+    body = json::parse(request.body, nullptr, false);
+    if (body.is_discarded() || !body.is_object())
+      return errorResponse(400, "the body is not a JSON object");
+  }
+  const bool supervisor = who->role == Role::Supervisor;
+
+  if (path == "/api/me" && !post)
+    return jsonResponse(200, { { "user", who->user }, { "role", roleName(who->role) }, { "csrf", who->csrf } });
+  if (path == "/api/logout" && post)
+  {
+    sessions_.close(cookieValue(request.headers.at("cookie"), "hmi_session"));
+    audit(who->user, "logout", "");
+    Response r = jsonResponse(200, { { "ok", true } });
+    r.set_cookies.push_back("hmi_session=; Path=/; HttpOnly; SameSite=Strict; Max-Age=0");
+    return r;
+  }
+  if (path == "/api/state" && !post)
+    return jsonResponse(200, live_.snapshot());
+  if (path == "/api/strategies" && !post)
+    return jsonResponse(200, { { "strategies", strategies() } });
+  if (path == "/api/session/load" && post)
+    return sessionCommand(*who, "load", body);
+  if (path == "/api/session/parameter" && post)
+    return setParameter(*who, body);
+  if (path.rfind("/api/session/", 0) == 0 && post)
+  {
+    const std::string command = path.substr(std::string("/api/session/").size());
+    if (std::find(kSessionCommands.begin(), kSessionCommands.end(), command) == kSessionCommands.end())
+      return errorResponse(404, "no session command '" + command + "'");
+    return sessionCommand(*who, command, body);
+  }
+  if ((path == "/api/safety/start" || path == "/api/safety/reset") && post)
+  {
+    const std::string request_name = path.substr(std::string("/api/safety/").size());
+    const Backend::Answer a = backend_.safetyRequest(request_name, who->user);
+    audit(who->user, "safety " + request_name, a.ok ? "accepted" : "refused: " + a.message);
+    return jsonResponse(a.ok ? 200 : 409, { { "accepted", a.ok }, { "reason", a.message } });
+  }
+  if (path == "/api/alarms/ack" && post)
+  {
+    const std::string key = text(body, "key");
+    if (key.empty() || key.size() > 200)
+      return errorResponse(400, "which alarm ('key')?");
+    if (!live_.acknowledgeAlarm(key, who->user, options_.wall_s() * 1e3))
+      return errorResponse(404, "no unacknowledged alarm '" + key + "'");
+    audit(who->user, "alarm acknowledged", key);
+    return jsonResponse(200, { { "ok", true } });
+  }
+  if (path == "/api/sessions" && !post)
+  {
+    cell_process::SessionFilter filter;
+    filter.limit = 200;
+    std::vector<cell_process::SessionSummary> list;
+    {
+      std::lock_guard<std::mutex> lock(db_mutex_);
+      list = db_.sessions(filter);
+    }
+    json out = json::array();
+    for (const auto& s : list)
+      out.push_back({ { "id", s.id }, { "part", s.part_name }, { "material", s.material }, { "strategy", s.strategy_name },
+                      { "modality", s.modality }, { "state", s.state }, { "user", s.user }, { "started_s", s.started_s },
+                      { "ended_s", optionalJson(s.ended_s) }, { "step_runs", s.step_runs },
+                      { "last_mean_sa_um", optionalJson(s.last_mean_sa_um) } });
+    return jsonResponse(200, { { "sessions", out } });
+  }
+  if (path.rfind("/api/sessions/", 0) == 0 && !post)
+  {
+    std::string rest = path.substr(std::string("/api/sessions/").size());
+    const bool csv = rest.size() > 7 && rest.compare(rest.size() - 7, 7, "/qa.csv") == 0;
+    if (csv)
+      rest.resize(rest.size() - 7);
+    if (rest.empty() || rest.size() > 18 || rest.find_first_not_of("0123456789") != std::string::npos)
+      return errorResponse(400, "a session id is a positive number");
+    const std::int64_t id = std::stoll(rest);
+    return csv ? sessionCsv(id) : sessionSummary(id);
+  }
+  if (path == "/api/users" || path == "/api/audit")
+  {
+    if (!supervisor)
+      return errorResponse(403, "only a supervisor manages users and reads the audit trail");
+    if (path == "/api/audit" && !post)
+    {
+      std::vector<cell_process::AuditRecord> records;
+      {
+        std::lock_guard<std::mutex> lock(db_mutex_);
+        records = db_.audit(0.0, 500);
+      }
+      json out = json::array();
+      for (const auto& a : records)
+        out.push_back({ { "time_s", a.time_s }, { "user", a.user }, { "action", a.action }, { "details", a.details } });
+      return jsonResponse(200, { { "audit", out } });
+    }
+    if (path == "/api/users" && !post)
+    {
+      std::vector<cell_process::UserRecord> users;
+      {
+        std::lock_guard<std::mutex> lock(db_mutex_);
+        users = db_.users();
+      }
+      json out = json::array();
+      for (const auto& u : users)
+        out.push_back({ { "name", u.name }, { "role", u.role } });  // never the hash
+      return jsonResponse(200, { { "users", out } });
+    }
+    if (path == "/api/users" && post)
+    {
+      const std::optional<Role> role = parseRole(text(body, "role"));
+      if (!role)
+        return errorResponse(400, "a role is 'operator' or 'supervisor'");
+      try
+      {
+        std::lock_guard<std::mutex> lock(db_mutex_);
+        addUser(db_, text(body, "name"), *role, text(body, "password"), options_.wall_s());
+      }
+      catch (const std::invalid_argument& e)
+      {
+        return errorResponse(400, e.what());
+      }
+      audit(who->user, "user added", text(body, "name") + " as " + roleName(*role));
+      return jsonResponse(200, { { "ok", true } });
+    }
+  }
+  return errorResponse(404, "no such endpoint: " + request.method + " " + path);
+}
+
+Response Api::sessionCommand(const Login& who, const std::string& command, const json& body)
+{
+  Backend::SessionCommand c;
+  c.command = command;
+  c.user = who.user;
+  c.supervisor = who.role == Role::Supervisor;
+  if (command == "load")
+  {
+    const std::string name = text(body, "strategy");
+    const std::vector<std::string> known = strategies();
+    if (std::find(known.begin(), known.end(), name) == known.end())
+      return errorResponse(400, "no shipped strategy '" + name + "'");
+    c.strategy_file = (std::filesystem::path(options_.strategies_dir) / (name + ".yaml")).string();
+    c.modality = text(body, "modality");
+    if (c.modality.empty())
+      c.modality = "cascade";
+    if (c.modality != "cascade" && c.modality != "single")
+      return errorResponse(400, "modality is 'cascade' or 'single'");
+    if (body.contains("steps"))
+    {
+      if (!body["steps"].is_array() || body["steps"].size() > 100)
+        return errorResponse(400, "steps is a list of step indices");
+      for (const auto& s : body["steps"])
+      {
+        if (!s.is_number_unsigned() || s.get<unsigned>() >= 100)
+          return errorResponse(400, "steps is a list of step indices");
+        c.steps.push_back(s.get<unsigned>());
+      }
+    }
+    if (c.modality == "single" && c.steps.empty())
+      return errorResponse(400, "single steps: choose the steps");
+  }
+  const Backend::Answer a = backend_.sessionCommand(c);
+  audit(who.user, "session " + command, (c.strategy_file.empty() ? "" : c.strategy_file + " ") + (a.ok ? "ok" : "refused: " + a.message));
+  if (!a.ok)
+    return errorResponse(409, a.message);
+  return jsonResponse(200, { { "ok", true }, { "message", a.message }, { "session_id", a.session_id } });
+}
+
+Response Api::setParameter(const Login& who, const json& body)
+{
+  const std::optional<double> step = number(body, "step"), value = number(body, "value");
+  const std::string name = text(body, "name");
+  if (!step || !value || name.empty() || !std::isfinite(*value) || *step < 0 || *step != std::floor(*step))
+    return errorResponse(400, "step (an index), name and a finite value are needed");
+  // The limits as the session executor published them: checked here first, and by it again.
+  const json session = live_.part("session");
+  if (!session.is_object() || !session.contains("steps"))
+    return errorResponse(409, "no session is loaded");
+  const auto& steps = session["steps"];
+  if (*step >= static_cast<double>(steps.size()))
+    return errorResponse(400, "the session has no step " + std::to_string(static_cast<long>(*step)));
+  const json& s = steps[static_cast<std::size_t>(*step)];
+  const auto& names = s["parameters"];
+  for (const auto& p : names)
+  {
+    if (p["name"] != name)
+      continue;
+    if (!p["editable"].get<bool>() && who.role != Role::Supervisor)
+      return errorResponse(403, "'" + name + "' is fixed by the strategy: only a supervisor may change it");
+    const double lo = p["min"].get<double>(), hi = p["max"].get<double>();
+    if (*value < lo || *value > hi)
+    {
+      std::ostringstream m;
+      m << "'" << name << "' must be within [" << lo << ", " << hi << "]";
+      return errorResponse(400, m.str());
+    }
+    Backend::SessionCommand c;
+    c.command = "set_parameter";
+    c.step = static_cast<unsigned>(*step);
+    c.name = name;
+    c.value = *value;
+    c.user = who.user;
+    c.supervisor = who.role == Role::Supervisor;
+    const Backend::Answer a = backend_.sessionCommand(c);
+    std::ostringstream d;
+    d << "step " << c.step << " " << name << " = " << *value << (a.ok ? "" : " refused: " + a.message);
+    audit(who.user, "parameter", d.str());
+    if (!a.ok)
+      return errorResponse(409, a.message);
+    return jsonResponse(200, { { "ok", true }, { "message", a.message } });
+  }
+  return errorResponse(400, "step " + std::to_string(static_cast<long>(*step)) + " has no parameter '" + name + "'");
+}
+
+Response Api::sessionSummary(std::int64_t id)
+{
+  cell_process::SessionDetail d;
+  std::vector<cell_process::StoredQaMeasurement> qa;
+  {
+    std::lock_guard<std::mutex> lock(db_mutex_);
+    if (!db_.sessionRecord(id))
+      return errorResponse(404, "no session " + std::to_string(id));
+    d = db_.session(id);
+    qa = db_.qaMeasurements(id);
+  }
+  json steps = json::array();
+  for (const auto& s : d.steps)
+  {
+    json params = json::object();
+    for (const auto& [k, v] : s.run.parameters)
+      params[k] = v;
+    steps.push_back({ { "id", s.run.id }, { "index", s.run.index }, { "step", s.run.step_id },
+                      { "phase", cell_process::phaseName(s.run.phase) }, { "tool", s.run.tool }, { "state", s.run.state },
+                      { "started_s", s.run.started_s }, { "ended_s", optionalJson(s.run.ended_s) }, { "parameters", params },
+                      { "reason", s.run.reason }, { "message", s.run.message }, { "intervention", s.run.intervention },
+                      { "qa_mean_sa_um", optionalJson(s.qa_mean_sa_um) }, { "sa_before_um", optionalJson(s.sa_before_um) },
+                      { "sa_after_um", optionalJson(s.sa_after_um) } });
+  }
+  json messages = json::array();
+  for (const auto& m : d.messages)
+    messages.push_back({ { "time_s", m.time_s }, { "severity", cell_process::severityName(m.severity) }, { "source", m.source },
+                         { "text", m.text } });
+  json measurements = json::array();
+  for (const auto& m : qa)
+  {
+    json patches = json::array();
+    for (std::size_t i = 0; i < m.measurement.patches.size(); ++i)
+    {
+      const auto& p = m.measurement.patches[i];
+      const auto& v = i < m.verdicts.size() ? m.verdicts[i] : std::optional<cell_process::Verdict>();
+      patches.push_back({ { "row", p.row }, { "col", p.col }, { "x_m", p.x_m }, { "y_m", p.y_m }, { "sa_um", p.sa_um },
+                          { "zone", p.zone }, { "verdict", v ? json(cell_process::verdictName(*v)) : json() } });
+    }
+    measurements.push_back({ { "step_run_id", m.step_run_id }, { "step_index", m.step_index }, { "step", m.step_id },
+                             { "measured_s", m.measured_s }, { "mean_sa_um", m.mean_sa_um }, { "rows", m.measurement.rows },
+                             { "cols", m.measurement.cols }, { "patch_size_m", m.measurement.patch_size_m },
+                             { "patches", patches } });
+  }
+  const auto& r = d.session;
+  json out = { { "id", r.id },
+               { "part", { { "name", d.part.name }, { "material", d.part.material }, { "size_x_m", d.part.size_x_m },
+                           { "size_y_m", d.part.size_y_m } } },
+               { "strategy", d.strategy ? json(d.strategy->name) : json() },
+               { "modality", r.modality },
+               { "state", r.state },
+               { "user", r.user },
+               { "cell", r.cell_id },
+               { "started_s", r.started_s },
+               { "ended_s", optionalJson(r.ended_s) },
+               { "steps", steps },
+               { "messages", messages },
+               { "qa", measurements } };
+  return jsonResponse(200, out);
+}
+
+Response Api::sessionCsv(std::int64_t id)
+{
+  std::ostringstream csv;
+  {
+    std::lock_guard<std::mutex> lock(db_mutex_);
+    if (!db_.sessionRecord(id))
+      return errorResponse(404, "no session " + std::to_string(id));
+    cell_process::writeQaCsv(csv, cell_process::qaCsvRows(db_, id));
+  }
+  Response r;
+  r.content_type = "text/csv";
+  r.body = csv.str();
+  r.headers["Content-Disposition"] = "attachment; filename=\"session_" + std::to_string(id) + "_qa.csv\"";
+  return r;
+}
+
+}  // namespace cell_hmi

@@ -1,0 +1,346 @@
+// The cell's HMI: the in-process view live from the cell (Server-Sent Events of the HMI node's
+// LiveState), the after-process view from the database, the users (supervisor). No framework and
+// no build step: the page is what the node serves.
+'use strict';
+
+const $ = (id) => document.getElementById(id);
+const hmi = { csrf: null, role: null, user: null, parts: {}, messages: [], alarms: [], events: null,
+              latencies: [], sessionId: 0, qaSa: null };
+window.hmi = hmi;  // the browser tests read hmi.latencies (ms, ROS message in to page updated)
+
+function el(tag, text, cls) {
+  const e = document.createElement(tag);
+  if (text !== undefined && text !== null) e.textContent = String(text);
+  if (cls) e.className = cls;
+  return e;
+}
+function wrapTd(node) { const td = el('td'); td.appendChild(node); return td; }
+function fmt(v, digits = 2) {
+  if (v === null || v === undefined) return '-';
+  if (v === 'inf') return '∞';
+  return typeof v === 'number' ? v.toFixed(digits) : String(v);
+}
+function time(ms) { return new Date(ms).toLocaleTimeString(); }
+
+async function api(method, path, body) {
+  const headers = {};
+  if (method !== 'GET') { headers['X-CSRF-Token'] = hmi.csrf || ''; headers['Content-Type'] = 'application/json'; }
+  const res = await fetch('/api/' + path, { method, headers, credentials: 'same-origin',
+                                            body: body === undefined ? undefined : JSON.stringify(body) });
+  let data = {};
+  const type = res.headers.get('Content-Type') || '';
+  if (type.includes('application/json')) data = await res.json();
+  return { ok: res.ok, status: res.status, data };
+}
+
+function answer(id, result, okText) {
+  const p = $(id);
+  p.classList.toggle('refused', !result.ok);
+  p.textContent = result.ok ? (okText || result.data.message || 'done')
+                            : (result.data.error || result.data.reason || ('refused (' + result.status + ')'));
+}
+
+// ---- login -------------------------------------------------------------------------------
+async function loggedIn(me) {
+  hmi.csrf = me.csrf; hmi.role = me.role; hmi.user = me.user;
+  $('user-name').textContent = me.user; $('user-role').textContent = me.role;
+  $('login-view').hidden = true; $('tabs').hidden = false; $('who').hidden = false;
+  for (const e of document.querySelectorAll('.supervisor-only')) e.hidden = me.role !== 'supervisor';
+  show('inprocess');
+  const s = await api('GET', 'strategies');
+  $('strategy').replaceChildren(...(s.data.strategies || []).map((n) => { const o = el('option', n); o.value = n; return o; }));
+  connect();
+}
+
+$('login-form').addEventListener('submit', async (ev) => {
+  ev.preventDefault();
+  const r = await api('POST', 'login', { user: $('login-user').value, password: $('login-password').value });
+  $('login-password').value = '';
+  if (!r.ok) { $('login-error').textContent = r.data.error || ('login failed (' + r.status + ')'); return; }
+  $('login-error').textContent = '';
+  loggedIn(r.data);
+});
+$('logout').addEventListener('click', async () => {
+  await api('POST', 'logout');
+  if (hmi.events) hmi.events.close();
+  location.reload();
+});
+
+function show(view) {
+  for (const v of document.querySelectorAll('.view')) v.hidden = v.id !== view;
+  for (const t of document.querySelectorAll('.tab')) t.classList.toggle('active', t.dataset.view === view);
+  if (view === 'afterprocess') loadSessions();
+  if (view === 'users') loadUsers();
+}
+for (const t of document.querySelectorAll('.tab')) t.addEventListener('click', () => show(t.dataset.view));
+
+// ---- live state --------------------------------------------------------------------------
+function connect() {
+  const es = new EventSource('/api/events');
+  hmi.events = es;
+  es.onopen = () => { $('link').textContent = 'live'; $('link').classList.remove('down'); };
+  es.onerror = () => { $('link').textContent = 'connection lost: the values shown are old'; $('link').classList.add('down'); };
+  es.onmessage = (ev) => apply(JSON.parse(ev.data));
+}
+
+function apply(changes) {
+  const received = [];
+  for (const [name, part] of Object.entries(changes.parts || {})) {
+    hmi.parts[name] = part.value;
+    received.push(part.received_ms);
+    render(name, part.value);
+  }
+  if (changes.messages && changes.messages.length) {
+    hmi.messages = hmi.messages.concat(changes.messages).slice(-200);
+    renderLog();
+  }
+  if (changes.alarms) { hmi.alarms = changes.alarms; renderAlarms(); }
+  // Updated on the screen at the next frame: that is when the operator can see it.
+  if (received.length) requestAnimationFrame(() => {
+    const now = Date.now();
+    for (const t of received) if (t > 0) hmi.latencies.push(now - t);
+    if (hmi.latencies.length > 20000) hmi.latencies.splice(0, 10000);
+  });
+}
+
+function render(name, v) {
+  if (name === 'session') renderSession(v);
+  else if (name === 'safety') renderSafety(v);
+  else if (name === 'distance') renderDistance(v);
+  else if (name === 'io') renderIo(v);
+  else if (name === 'scanners') renderScanners(v);
+  else if (name === 'gestures') $('gesture-state').textContent = v.state || '-';
+}
+
+function renderSession(s) {
+  hmi.sessionId = s.session_id;
+  $('session-id').textContent = s.session_id || '-';
+  $('session-state').textContent = s.state;
+  $('session-reason').textContent = s.reason ? '(' + s.reason + ')' : '';
+  const pct = Math.round(100 * (s.progress || 0));
+  $('session-progress').textContent = pct;
+  $('session-progress-bar').style.width = pct + '%';
+  $('session-part').textContent = s.part || '-';
+  $('session-sa').textContent = s.last_sa_um ? fmt(s.last_sa_um, 3) : '-';
+  $('session-target').textContent = s.target_sa_um ? fmt(s.target_sa_um, 3) : '-';
+  const rows = (s.steps || []).map((st, i) => {
+    const tr = el('tr', null, i === s.current ? 'current' : '');
+    for (const [text, cls] of [[i], [st.id], [st.phase], [st.tool || '-'], [st.state, 'state-' + st.state], [st.stage],
+                               [st.reason], [Math.round(100 * st.progress) + ' %']])
+      tr.appendChild(el('td', text, cls));
+    return tr;
+  });
+  $('step-rows').replaceChildren(...rows);
+  // The parameters of the chosen step (the current one unless the operator picked another).
+  const sel = $('param-step');
+  const chosen = sel.value;
+  const options = [el('option', 'the current one' + (s.current >= 0 ? ' (' + s.current + ', ' + s.steps[s.current].id + ')' : ''))];
+  options[0].value = '';
+  (s.steps || []).forEach((st, i) => { const o = el('option', i + ' ' + st.id + ' (' + st.phase + ')'); o.value = String(i); options.push(o); });
+  const stepsSig = JSON.stringify([s.current, (s.steps || []).map((st) => st.id)]);
+  if (stepsSig !== hmi.stepsSig && document.activeElement !== sel) { sel.replaceChildren(...options); sel.value = chosen; hmi.stepsSig = stepsSig; }
+  const index = sel.value === '' ? s.current : Number(sel.value);
+  const step = index >= 0 && index < (s.steps || []).length ? s.steps[index] : null;
+  hmi.paramIndex = index;
+  // Rebuilt only when what it shows changes (not at every session update): an edit in progress
+  // and the operator's click stay where they are.
+  const focused = document.activeElement && document.activeElement.dataset && document.activeElement.dataset.param;
+  const paramSig = JSON.stringify([index, step ? step.parameters : null, hmi.role]);
+  if (!focused && paramSig !== hmi.paramSig) {
+    hmi.paramSig = paramSig;
+    $('param-rows').replaceChildren(...(step ? step.parameters : []).map((p) => {
+      const tr = el('tr');
+      tr.appendChild(el('td', p.name));
+      const input = el('input'); input.type = 'number'; input.step = 'any'; input.value = p.value; input.dataset.param = p.name;
+      const editable = p.editable || hmi.role === 'supervisor';
+      input.disabled = !editable;
+      tr.appendChild(wrapTd(input));
+      tr.appendChild(el('td', fmt(p.min) + ' … ' + fmt(p.max) + (p.editable ? '' : ' (fixed)')));
+      const b = el('button', 'Set'); b.disabled = !editable;
+      b.addEventListener('click', async () => {
+        const r = await api('POST', 'session/parameter', { step: index, name: p.name, value: Number(input.value) });
+        answer('param-answer', r, p.name + ' set to ' + input.value);
+      });
+      tr.appendChild(wrapTd(b));
+      return tr;
+    }));
+  }
+  if (s.session_id && s.last_sa_um !== hmi.qaSa) { hmi.qaSa = s.last_sa_um; loadLiveQa(s.session_id); }
+}
+
+function renderSafety(v) {
+  $('safety-state').textContent = v.state;
+  $('safety-state').className = /STOP/.test(v.state) ? 'abnormal' : '';
+  $('safety-rule').textContent = v.rule;
+  $('safety-phase').textContent = v.phase;
+  $('safety-reasons').replaceChildren(...(v.reasons || []).map((r) => el('li', r)));
+  $('safety-reset').hidden = !v.reset_needed;
+  $('communication').textContent = v.communication_active ? 'active' : 'inactive';
+}
+
+function renderDistance(v) {
+  $('distance').textContent = fmt(v.distance_m);
+  $('distance-camera').textContent = v.camera || '-';
+  $('distance-valid').textContent = v.valid ? '' : 'NOT VALID: ' + (v.reasons || []).join('; ');
+  $('distance-valid').className = v.valid ? '' : 'abnormal';
+  $('distance-cameras').replaceChildren(...(v.cameras || []).map((c) =>
+    el('li', c.name + ': ' + fmt(c.distance_m) + ' m' + (c.used ? '' : ' (not used)'), c.used ? '' : 'abnormal')));
+}
+
+function renderIo(v) {
+  $('doors').replaceChildren(...(v.doors || []).map((d) => el('li', d.name + ': ' + (d.closed ? 'closed' : 'OPEN'), d.closed ? '' : 'door-open')));
+  $('tools').replaceChildren(...(v.tools || []).map((t) =>
+    el('li', t.name + ': ' + (t.mounted ? 'on the robot' : t.parked ? 'in the warehouse' : 'MISSING'), t.mounted || t.parked ? '' : 'abnormal')));
+}
+
+function renderScanners(v) {
+  $('persons').textContent = v.persons_in_cabin;
+  $('scanner-state').textContent = v.ok ? '' : 'FAULT: ' + (v.reasons || []).join('; ');
+  $('scanner-state').className = v.ok ? '' : 'abnormal';
+  $('person-list').replaceChildren(...(v.persons || []).map((p) =>
+    el('li', 'person ' + p.id + ' at (' + fmt(p.x_m) + ', ' + fmt(p.y_m) + ') m, ' + fmt(p.robot_distance_m) + ' m from the robot' +
+             (p.in_protective_zone ? ' IN THE PROTECTIVE ZONE' : ''), p.in_protective_zone ? 'abnormal' : '')));
+}
+
+function renderLog() {
+  const rows = hmi.messages.slice().reverse().slice(0, 100).map((m) => {
+    const tr = el('tr');
+    tr.appendChild(el('td', time(m.received_ms)));
+    tr.appendChild(el('td', m.severity, 'sev-' + m.severity));
+    tr.appendChild(el('td', m.source));
+    tr.appendChild(el('td', m.text));
+    return tr;
+  });
+  $('log-rows').replaceChildren(...rows);
+}
+
+function renderAlarms() {
+  const rows = hmi.alarms.map((a) => {
+    const tr = el('tr', null, 'prio-' + a.priority + (a.acknowledged ? '' : ' unacked') + (a.active ? '' : ' cleared'));
+    tr.appendChild(el('td', ['', 'critical', 'high', 'medium', 'low'][a.priority]));
+    tr.appendChild(el('td', time(a.raised_ms)));
+    tr.appendChild(el('td', a.text + (a.active ? '' : ' (cleared)')));
+    tr.appendChild(el('td', a.acknowledged ? 'acknowledged by ' + a.acknowledged_by : ''));
+    const b = el('button', 'Acknowledge'); b.hidden = a.acknowledged; b.dataset.alarm = a.key;
+    b.addEventListener('click', () => api('POST', 'alarms/ack', { key: a.key }));
+    tr.appendChild(wrapTd(b));
+    return tr;
+  });
+  $('alarm-rows').replaceChildren(...rows);
+  $('no-alarms').hidden = rows.length > 0;
+}
+
+$('param-step').addEventListener('change', () => { if (hmi.parts.session) renderSession(hmi.parts.session); });
+
+// ---- commands ----------------------------------------------------------------------------
+$('modality').addEventListener('change', () => { $('single-steps-label').hidden = $('modality').value !== 'single'; });
+$('load').addEventListener('click', async () => {
+  const body = { strategy: $('strategy').value, modality: $('modality').value };
+  if (body.modality === 'single')
+    body.steps = $('single-steps').value.split(',').map((x) => x.trim()).filter((x) => x !== '').map(Number);
+  answer('session-answer', await api('POST', 'session/load', body), 'loaded');
+});
+for (const b of document.querySelectorAll('button[data-command]'))
+  b.addEventListener('click', async () => {
+    $('session-answer').textContent = b.textContent + '…';
+    $('session-answer').classList.remove('refused');
+    answer('session-answer', await api('POST', 'session/' + b.dataset.command), b.textContent + ': done');
+  });
+$('safety-start').addEventListener('click', async () => {
+  $('safety-answer').textContent = 'asking the safety manager…';
+  const r = await api('POST', 'safety/start');
+  answer('safety-answer', r, 'start accepted');
+  if (!r.ok && r.data.reason !== undefined) $('safety-answer').textContent = 'start refused: ' + r.data.reason;
+});
+$('safety-reset-button').addEventListener('click', async () => {
+  $('safety-answer').textContent = 'asking the safety manager…';
+  const r = await api('POST', 'safety/reset');
+  answer('safety-answer', r, 'reset accepted');
+  if (!r.ok && r.data.reason !== undefined) $('safety-answer').textContent = 'reset refused: ' + r.data.reason;
+});
+
+// ---- QA maps -----------------------------------------------------------------------------
+function drawQa(container, m) {
+  const c = $(container);
+  if (!m) { c.replaceChildren(); return; }
+  c.style.gridTemplateColumns = 'repeat(' + m.cols + ', 1fr)';
+  // Row 0 is the part's y = min: drawn at the bottom, as the part lies in the cell.
+  const cells = m.patches.slice().sort((a, b) => (b.row - a.row) || (a.col - b.col)).map((p) => {
+    const d = el('div', fmt(p.sa_um, 3), p.verdict ? 'v-' + p.verdict : '');
+    d.title = 'row ' + p.row + ', col ' + p.col + ', zone ' + p.zone + ': Sa ' + fmt(p.sa_um, 3) + ' µm' + (p.verdict ? ', ' + p.verdict : '');
+    return d;
+  });
+  c.replaceChildren(...cells);
+}
+async function loadLiveQa(id) {
+  const r = await api('GET', 'sessions/' + id);
+  if (!r.ok || !r.data.qa.length) return;
+  const m = r.data.qa[r.data.qa.length - 1];
+  drawQa('qa-live', m);
+  $('qa-live-caption').textContent = 'step ' + m.step_index + ' (' + m.step + '): mean Sa ' + fmt(m.mean_sa_um, 3) + ' µm';
+}
+
+// ---- after process -----------------------------------------------------------------------
+async function loadSessions() {
+  const r = await api('GET', 'sessions');
+  $('session-rows').replaceChildren(...(r.data.sessions || []).map((s) => {
+    const tr = el('tr');
+    const a = el('a', s.id); a.href = '#'; a.dataset.session = s.id;
+    a.addEventListener('click', (ev) => { ev.preventDefault(); loadSummary(s.id); });
+    tr.appendChild(wrapTd(a));
+    for (const t of [s.part, s.strategy, s.state, s.user, new Date(s.started_s * 1000).toLocaleString(), s.step_runs,
+                     fmt(s.last_mean_sa_um, 3)])
+      tr.appendChild(el('td', t));
+    return tr;
+  }));
+}
+async function loadSummary(id) {
+  const r = await api('GET', 'sessions/' + id);
+  if (!r.ok) return;
+  const s = r.data;
+  $('summary').hidden = false;
+  $('summary-id').textContent = s.id; $('summary-part').textContent = s.part.name + ', ' + s.part.material;
+  $('summary-state').textContent = s.state; $('summary-strategy').textContent = s.strategy || '-';
+  $('summary-modality').textContent = s.modality; $('summary-user').textContent = s.user || '-';
+  $('summary-times').textContent = new Date(s.started_s * 1000).toLocaleString() + (s.ended_s ? ' to ' + new Date(s.ended_s * 1000).toLocaleString() : ' (unfinished)');
+  $('summary-csv').href = '/api/sessions/' + s.id + '/qa.csv';
+  $('summary-steps').replaceChildren(...s.steps.map((st) => {
+    const tr = el('tr');
+    const params = Object.entries(st.parameters).map(([k, v]) => k + '=' + v).join(', ');
+    for (const t of [st.index, st.step + (st.intervention ? ' (intervention)' : ''), st.phase, st.tool, st.state,
+                     st.ended_s ? fmt(st.ended_s - st.started_s, 1) : '-', params,
+                     st.phase === 'QA' ? 'measured ' + fmt(st.qa_mean_sa_um, 3) : fmt(st.sa_before_um, 3) + ' → ' + fmt(st.sa_after_um, 3),
+                     st.message || st.reason])
+      tr.appendChild(el('td', t, t === 'failed' ? 'state-failed' : ''));
+    return tr;
+  }));
+  $('summary-qa-select').replaceChildren(...s.qa.map((m, i) => { const o = el('option', 'step ' + m.step_index + ' (' + m.step + '): mean Sa ' + fmt(m.mean_sa_um, 3)); o.value = i; return o; }));
+  $('summary-qa-select').value = s.qa.length ? String(s.qa.length - 1) : '';
+  $('summary-qa-select').onchange = () => drawQa('summary-qa', s.qa[Number($('summary-qa-select').value)]);
+  drawQa('summary-qa', s.qa[s.qa.length - 1]);
+  $('summary-messages').replaceChildren(...s.messages.map((m) => {
+    const tr = el('tr');
+    for (const [t, c] of [[new Date(m.time_s * 1000).toLocaleTimeString()], [m.severity, 'sev-' + m.severity], [m.source], [m.text]])
+      tr.appendChild(el('td', t, c));
+    return tr;
+  }));
+}
+
+// ---- users -------------------------------------------------------------------------------
+async function loadUsers() {
+  const r = await api('GET', 'users');
+  $('user-rows').replaceChildren(...(r.data.users || []).map((u) => { const tr = el('tr'); tr.appendChild(el('td', u.name)); tr.appendChild(el('td', u.role)); return tr; }));
+}
+$('user-form').addEventListener('submit', async (ev) => {
+  ev.preventDefault();
+  const r = await api('POST', 'users', { name: $('new-user').value, role: $('new-role').value, password: $('new-password').value });
+  $('new-password').value = '';
+  answer('user-answer', r, 'added');
+  loadUsers();
+});
+
+// ---- start -------------------------------------------------------------------------------
+(async () => {
+  const me = await api('GET', 'me');
+  if (me.ok) loggedIn(me.data);
+})();
