@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <sstream>
 
 #include "cell_process/database.h"
@@ -281,13 +283,16 @@ Response Api::route(const Request& request)
   if (path.rfind("/api/sessions/", 0) == 0 && !post)
   {
     std::string rest = path.substr(std::string("/api/sessions/").size());
-    const bool csv = rest.size() > 7 && rest.compare(rest.size() - 7, 7, "/qa.csv") == 0;
-    if (csv)
+    const auto endsWith = [&](const std::string& tail) {
+      return rest.size() > tail.size() && rest.compare(rest.size() - tail.size(), tail.size(), tail) == 0;
+    };
+    const bool csv = endsWith("/qa.csv"), x3p = endsWith("/qa.x3p");
+    if (csv || x3p)
       rest.resize(rest.size() - 7);
     if (rest.empty() || rest.size() > 18 || rest.find_first_not_of("0123456789") != std::string::npos)
       return errorResponse(400, "a session id is a positive number");
     const std::int64_t id = std::stoll(rest);
-    return csv ? sessionCsv(id) : sessionSummary(id);
+    return csv ? sessionCsv(id) : x3p ? sessionX3p(id) : sessionSummary(id);
   }
   if (path == "/api/users" || path == "/api/audit")
   {
@@ -482,6 +487,32 @@ Response Api::sessionSummary(std::int64_t id)
                { "messages", messages },
                { "qa", measurements } };
   return jsonResponse(200, out);
+}
+
+Response Api::sessionX3p(std::int64_t id)
+{
+  // exportQaX3p writes a file (a zip): a private temporary one, read back and removed.
+  const std::filesystem::path file =
+      std::filesystem::temp_directory_path() / ("cell_hmi_" + randomToken(8) + ".x3p");
+  std::int64_t run = 0;
+  {
+    std::lock_guard<std::mutex> lock(db_mutex_);
+    if (!db_.sessionRecord(id))
+      return errorResponse(404, "no session " + std::to_string(id));
+    if (db_.qaMeasurements(id).empty())
+      return errorResponse(404, "session " + std::to_string(id) + " has no QA measurement yet");
+    run = cell_process::exportQaX3p(db_, id, file.string());
+  }
+  std::ifstream in(file, std::ios::binary);
+  Response r;
+  r.body.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  in.close();
+  std::error_code ec;
+  std::filesystem::remove(file, ec);
+  r.content_type = "application/octet-stream";
+  r.headers["Content-Disposition"] =
+      "attachment; filename=\"session_" + std::to_string(id) + "_run_" + std::to_string(run) + ".x3p\"";
+  return r;
 }
 
 Response Api::sessionCsv(std::int64_t id)

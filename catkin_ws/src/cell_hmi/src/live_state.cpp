@@ -150,12 +150,13 @@ std::uint64_t LiveState::version() const
 bool LiveState::waitNewer(std::uint64_t version, int timeout_ms) const
 {
   std::unique_lock<std::mutex> lock(mutex_);
-  return cv_.wait_for(lock, std::chrono::milliseconds(timeout_ms), [&] { return version_ > version; });
+  return cv_.wait_for(lock, std::chrono::milliseconds(timeout_ms), [&] { return version_ > version || closed_; }) && !closed_;
 }
 
-void LiveState::wakeAll()
+void LiveState::close()
 {
   std::lock_guard<std::mutex> lock(mutex_);
+  closed_ = true;
   cv_.notify_all();
 }
 

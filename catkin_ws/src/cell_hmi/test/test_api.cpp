@@ -338,6 +338,23 @@ TEST_F(ApiTest, AfterTheProcessASessionsSummaryAndItsQaCsv)
   EXPECT_NE(csv.headers.at("Content-Disposition").find("attachment"), std::string::npos);
   EXPECT_EQ(csv.body.rfind(std::string(cell_process::kQaCsvHeader) + "\r\n", 0), 0u) << csv.body.substr(0, 120);
   EXPECT_NE(csv.body.find("edge,no-go"), std::string::npos) << csv.body;
+  // The X3P of the last measurement: a zip that cell_process reads back to the same patches.
+  const Response x3p = call("GET", "/api/sessions/" + std::to_string(session) + "/qa.x3p", "", anna.cookie);
+  ASSERT_EQ(x3p.status, 200) << x3p.body;
+  EXPECT_EQ(x3p.body.substr(0, 2), "PK");
+  const std::string back = (dir_ / "back.x3p").string();
+  std::ofstream(back, std::ios::binary) << x3p.body;
+  const cell_process::QaMeasurement read = cell_process::measurementFromX3p(cell_process::readX3p(back));
+  ASSERT_EQ(read.patches.size(), 2u);
+  EXPECT_NEAR(read.patches[1].sa_um, 0.93, 1e-12);
+  EXPECT_EQ(status(call("GET", "/api/sessions/99/qa.x3p", "", anna.cookie)), 404);
+  cell_process::SessionRecord empty;
+  empty.part_id = part_id;
+  empty.started_s = 1.7e9 + 100;
+  const auto no_qa = db_->beginSession(empty);
+  const Response none = call("GET", "/api/sessions/" + std::to_string(no_qa) + "/qa.x3p", "", anna.cookie);
+  EXPECT_EQ(none.status, 404);
+  EXPECT_NE(error(none).find("no QA measurement"), std::string::npos) << none.body;
 }
 
 TEST(SafetyAnswers, AreMatchedToTheirRequestAndSender)

@@ -127,4 +127,15 @@ TEST(LiveState, ChangesSinceAVersionAndWaitingForThem)
   EXPECT_TRUE(live.waitNewer(v, 5000));
   t.join();
   EXPECT_EQ(live.changesSince(v)["parts"]["safety"]["value"]["state"], "PROTECTIVE_STOP");
+  // Closed (shutdown): a waiter wakes at once, and later waits do not block.
+  const std::uint64_t now = live.version();
+  std::thread closer([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    live.close();
+  });
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_FALSE(live.waitNewer(now, 10000));
+  closer.join();
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(5)) << "woken by close, not by the timeout";
+  EXPECT_FALSE(live.waitNewer(now, 10000));
 }

@@ -304,6 +304,8 @@ async function loadSummary(id) {
   $('summary-modality').textContent = s.modality; $('summary-user').textContent = s.user || '-';
   $('summary-times').textContent = new Date(s.started_s * 1000).toLocaleString() + (s.ended_s ? ' to ' + new Date(s.ended_s * 1000).toLocaleString() : ' (unfinished)');
   $('summary-csv').href = '/api/sessions/' + s.id + '/qa.csv';
+  $('summary-x3p').href = '/api/sessions/' + s.id + '/qa.x3p';
+  $('summary-x3p').hidden = s.qa.length === 0;
   $('summary-steps').replaceChildren(...s.steps.map((st) => {
     const tr = el('tr');
     const params = Object.entries(st.parameters).map(([k, v]) => k + '=' + v).join(', ');

@@ -19,6 +19,7 @@
 //   GET  sessions                        -> {sessions: [...]} (the database's, newest first)
 //   GET  sessions/<id>                   -> the summary: steps, times, parameters, messages, QA
 //   GET  sessions/<id>/qa.csv            -> text/csv
+//   GET  sessions/<id>/qa.x3p            -> the last QA measurement as ISO 25178-72 X3P
 //   GET  users                           (supervisor) -> {users: [{name, role}]}
 //   POST users {name, role, password}    (supervisor)
 //   GET  audit                           (supervisor) -> {audit: [...]}
@@ -120,6 +121,7 @@ private:
   Response setParameter(const Login& who, const nlohmann::json& body);
   Response sessionSummary(std::int64_t id);
   Response sessionCsv(std::int64_t id);
+  Response sessionX3p(std::int64_t id);
   void audit(const std::string& user, const std::string& action, const std::string& details);
   std::vector<std::string> strategies() const;
 

@@ -53,10 +53,11 @@ public:
   /// The newest part of `name` (null when never set).
   nlohmann::json part(const std::string& name) const;
   std::uint64_t version() const;
-  /// Waits until the version passes `version` or `timeout_ms` go by; false on the timeout.
+  /// Waits until the version passes `version` or `timeout_ms` go by; false on the timeout and
+  /// once closed.
   bool waitNewer(std::uint64_t version, int timeout_ms) const;
-  /// Wakes every waiter (at shutdown).
-  void wakeAll();
+  /// Wakes every waiter and makes every later wait return at once (at shutdown).
+  void close();
 
 private:
   struct Part
@@ -87,6 +88,7 @@ private:
   mutable std::condition_variable cv_;
   std::uint64_t version_ = 0;
   std::uint64_t alarms_version_ = 0;
+  bool closed_ = false;
   std::map<std::string, Part> parts_;
   std::deque<Message> messages_;
   std::map<std::string, Alarm> alarms_;

@@ -226,7 +226,7 @@ public:
   ~HmiNode()
   {
     stopping_ = true;
-    live_.wakeAll();
+    live_.close();
     server_.stop();
     if (thread_.joinable())
       thread_.join();

@@ -154,6 +154,14 @@ try {
   await download.saveAs(csvPath);
   const csv = fs.readFileSync(csvPath, 'utf8');
   check(csv.startsWith('session_id,step_run_id,step_index,step_id,row,col,x_m,y_m,sa_um,zone,verdict'), 'the QA CSV downloads');
+  if (waitForQa) {
+    const [x3p] = await Promise.all([page.waitForEvent('download'), page.click('#summary-x3p')]);
+    const x3pPath = path.join(outDir, `session_${sessionId}_qa.x3p`);
+    await x3p.saveAs(x3pPath);
+    check(fs.readFileSync(x3pPath).subarray(0, 2).toString() === 'PK', 'the last QA measurement downloads as X3P (a zip)');
+  } else {
+    check(await page.locator('#summary-x3p').isHidden(), 'no X3P link before a QA measurement');
+  }
   await page.screenshot({ path: path.join(outDir, 'hmi_after_process.png'), fullPage: true });
   log('screenshot', path.join(outDir, 'hmi_after_process.png'));
 
