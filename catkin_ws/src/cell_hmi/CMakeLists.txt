@@ -22,7 +22,7 @@ catkin_package(
 include_directories(include ${catkin_INCLUDE_DIRS})
 
 # The ROS-free core: logins, the live state and alarms, the API.
-add_library(cell_hmi_core src/auth.cpp src/live_state.cpp src/api.cpp)
+add_library(cell_hmi_core src/api.cpp src/auth.cpp src/live_state.cpp src/report.cpp)
 target_include_directories(cell_hmi_core PUBLIC ${SODIUM_INCLUDE_DIRS})
 target_link_libraries(cell_hmi_core PUBLIC nlohmann_json::nlohmann_json ${SODIUM_LIBRARIES} ${catkin_LIBRARIES} Threads::Threads)
 
@@ -35,7 +35,12 @@ add_dependencies(cell_hmi ${catkin_EXPORTED_TARGETS})
 add_executable(hmi_user src/tools/hmi_user.cpp)
 target_link_libraries(hmi_user cell_hmi_core ${catkin_LIBRARIES})
 
-install(TARGETS cell_hmi hmi_user RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+# rosrun cell_hmi hmi_report DATABASE_URL SESSION_ID OUT.html [OUT.pdf]   (the PDF by headless Chromium)
+add_executable(hmi_report src/tools/hmi_report.cpp)
+target_link_libraries(hmi_report cell_hmi_core ${catkin_LIBRARIES})
+target_compile_definitions(hmi_report PRIVATE CELL_HMI_WWW_DIR="${CMAKE_CURRENT_SOURCE_DIR}/www")
+
+install(TARGETS cell_hmi hmi_report hmi_user RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(TARGETS cell_hmi_core
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}

@@ -9,6 +9,7 @@
 
 #include "cell_process/database.h"
 #include "cell_process/qa_files.h"
+#include "cell_hmi/report.h"
 
 namespace cell_hmi
 {
@@ -286,13 +287,15 @@ Response Api::route(const Request& request)
     const auto endsWith = [&](const std::string& tail) {
       return rest.size() > tail.size() && rest.compare(rest.size() - tail.size(), tail.size(), tail) == 0;
     };
-    const bool csv = endsWith("/qa.csv"), x3p = endsWith("/qa.x3p");
+    const bool csv = endsWith("/qa.csv"), x3p = endsWith("/qa.x3p"), report = endsWith("/report.html");
     if (csv || x3p)
       rest.resize(rest.size() - 7);
+    if (report)
+      rest.resize(rest.size() - 12);
     if (rest.empty() || rest.size() > 18 || rest.find_first_not_of("0123456789") != std::string::npos)
       return errorResponse(400, "a session id is a positive number");
     const std::int64_t id = std::stoll(rest);
-    return csv ? sessionCsv(id) : x3p ? sessionX3p(id) : sessionSummary(id);
+    return csv ? sessionCsv(id) : x3p ? sessionX3p(id) : report ? sessionReport(id) : sessionSummary(id);
   }
   if (path == "/api/users" || path == "/api/audit")
   {
@@ -428,17 +431,12 @@ Response Api::setParameter(const Login& who, const json& body)
   return errorResponse(400, "step " + std::to_string(static_cast<long>(*step)) + " has no parameter '" + name + "'");
 }
 
-Response Api::sessionSummary(std::int64_t id)
+std::optional<json> sessionSummaryJson(cell_process::Database& db, std::int64_t id)
 {
-  cell_process::SessionDetail d;
-  std::vector<cell_process::StoredQaMeasurement> qa;
-  {
-    std::lock_guard<std::mutex> lock(db_mutex_);
-    if (!db_.sessionRecord(id))
-      return errorResponse(404, "no session " + std::to_string(id));
-    d = db_.session(id);
-    qa = db_.qaMeasurements(id);
-  }
+  if (!db.sessionRecord(id))
+    return std::nullopt;
+  const cell_process::SessionDetail d = db.session(id);
+  const std::vector<cell_process::StoredQaMeasurement> qa = db.qaMeasurements(id);
   json steps = json::array();
   for (const auto& s : d.steps)
   {
@@ -486,7 +484,34 @@ Response Api::sessionSummary(std::int64_t id)
                { "steps", steps },
                { "messages", messages },
                { "qa", measurements } };
-  return jsonResponse(200, out);
+  return out;
+}
+
+Response Api::sessionSummary(std::int64_t id)
+{
+  std::optional<json> summary;
+  {
+    std::lock_guard<std::mutex> lock(db_mutex_);
+    summary = sessionSummaryJson(db_, id);
+  }
+  if (!summary)
+    return errorResponse(404, "no session " + std::to_string(id));
+  return jsonResponse(200, *summary);
+}
+
+Response Api::sessionReport(std::int64_t id)
+{
+  std::optional<json> summary;
+  {
+    std::lock_guard<std::mutex> lock(db_mutex_);
+    summary = sessionSummaryJson(db_, id);
+  }
+  if (!summary)
+    return errorResponse(404, "no session " + std::to_string(id));
+  Response r;
+  r.content_type = "text/html; charset=utf-8";
+  r.body = sessionReportHtml(*summary, "<link rel=\"stylesheet\" href=\"/report.css\">");
+  return r;
 }
 
 Response Api::sessionX3p(std::int64_t id)

@@ -355,6 +355,33 @@ TEST_F(ApiTest, AfterTheProcessASessionsSummaryAndItsQaCsv)
   const Response none = call("GET", "/api/sessions/" + std::to_string(no_qa) + "/qa.x3p", "", anna.cookie);
   EXPECT_EQ(none.status, 404);
   EXPECT_NE(error(none).find("no QA measurement"), std::string::npos) << none.body;
+  // The printable report: the same facts, as a page.
+  const Response report = call("GET", "/api/sessions/" + std::to_string(session) + "/report.html", "", anna.cookie);
+  ASSERT_EQ(report.status, 200);
+  EXPECT_EQ(report.content_type, "text/html; charset=utf-8");
+  for (const char* text : { "Polishing session", "insert_7 (AISI 316L)", "qa_initial", "measured 0.670", "<td class=\"v-no-go\" title=\"edge\">0.930</td>",
+                            "1 go, 0 warn, 1 no-go of 2 patches", "href=\"/report.css\"" })
+    EXPECT_NE(report.body.find(text), std::string::npos) << text;
+  EXPECT_EQ(report.body.find("<script"), std::string::npos) << "no script in a report";
+  EXPECT_EQ(status(call("GET", "/api/sessions/99/report.html", "", anna.cookie)), 404);
+  EXPECT_EQ(status(call("GET", "/api/sessions/1/report.html", "")), 401);
+}
+
+TEST_F(ApiTest, TheReportEscapesWhatTheDatabaseHolds)
+{
+  cell_process::PartRecord part;
+  part.name = "<script>alert(1)</script>";
+  part.material = "a & b \"c\"";
+  part.size_x_m = part.size_y_m = 0.1;
+  cell_process::SessionRecord s;
+  s.part_id = db_->addPart(part);
+  s.started_s = 1.7e9;
+  const auto id = db_->beginSession(s);
+  const Who anna = login("anna", "operator-pass-1");
+  const Response r = call("GET", "/api/sessions/" + std::to_string(id) + "/report.html", "", anna.cookie);
+  ASSERT_EQ(r.status, 200);
+  EXPECT_EQ(r.body.find("<script"), std::string::npos) << r.body;
+  EXPECT_NE(r.body.find("&lt;script&gt;alert(1)&lt;/script&gt; (a &amp; b &quot;c&quot;)"), std::string::npos) << r.body;
 }
 
 TEST(SafetyAnswers, AreMatchedToTheirRequestAndSender)

@@ -306,6 +306,7 @@ async function loadSummary(id) {
   $('summary-csv').href = '/api/sessions/' + s.id + '/qa.csv';
   $('summary-x3p').href = '/api/sessions/' + s.id + '/qa.x3p';
   $('summary-x3p').hidden = s.qa.length === 0;
+  $('summary-report').href = '/api/sessions/' + s.id + '/report.html';
   $('summary-steps').replaceChildren(...s.steps.map((st) => {
     const tr = el('tr');
     const params = Object.entries(st.parameters).map(([k, v]) => k + '=' + v).join(', ');

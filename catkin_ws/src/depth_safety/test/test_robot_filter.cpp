@@ -31,6 +31,17 @@ RobotDepthModel makeModel(const PaddingConfig& padding)
   return RobotDepthModel(cell(), cell().subtreeLinks("track_carriage"), kTools, "tool_mount", padding, 512, 424);
 }
 
+/// One whole loop of the scenario's program at its programmed speeds, plus the start-up ramp (s).
+double programLoopS(const cell_sim::SensorsConfig& sensors, const cell_sim::Scenario& scenario)
+{
+  double loop_s = 0.5;
+  cell_sim::CellSimulator probe(cell(), sensors, scenario, depth_safety::testing::withoutSafetyManager());
+  const auto& program = probe.controller().program();
+  for (std::size_t i = 0; i < program.segmentCount(); ++i)
+    loop_s += program.segmentLength(i) / (program.segmentSpeed(i) / 1000.0);
+  return loop_s;
+}
+
 depth_render::PinholeCamera pinhole(const cell_sim::CameraConfig& c)
 {
   return { c.intrinsics.width, c.intrinsics.height, c.intrinsics.fx, c.intrinsics.fy, c.intrinsics.cx, c.intrinsics.cy, 0.2, 8.0 };
@@ -129,13 +140,7 @@ TEST(RobotDepthModel, RendersOnlyWhereTheRobotCanShowAndGivesTheWholeImagesBytes
   cell_sim::Scenario scenario = cell_sim::loadScenario(package() + "/config/scenarios/default.yaml");
   scenario.people.clear();
   scenario.sensors.cameras.clear();  // the joints only: nothing rendered by the simulator
-  double loop_s = 0.5;
-  {
-    cell_sim::CellSimulator probe(cell(), sensors, scenario, depth_safety::testing::withoutSafetyManager());
-    const auto& program = probe.controller().program();
-    for (std::size_t i = 0; i < program.segmentCount(); ++i)
-      loop_s += program.segmentLength(i) / (program.segmentSpeed(i) / 1000.0);
-  }
+  const double loop_s = programLoopS(sensors, scenario);
   scenario.duration_s = loop_s;
   cell_sim::CellSimulator sim(cell(), sensors, scenario, depth_safety::testing::withoutSafetyManager());
   RobotDepthModel region = makeModel(PaddingConfig()), whole = makeModel(PaddingConfig());
@@ -238,14 +243,7 @@ TEST(RobotFilter, RemovesTheRobotOverItsWholeProgramInAnEmptyCell)
   cell_sim::Scenario scenario = cell_sim::loadScenario(package() + "/config/scenarios/default.yaml");
   scenario.people.clear();
   scenario.sensors.cameras = { "kinect_inner_left", "kinect_inner_right" };
-  // One whole loop of the program at its programmed speeds (plus the start-up ramp).
-  double loop_s = 0.5;
-  {
-    cell_sim::CellSimulator probe(cell(), sensors, scenario, depth_safety::testing::withoutSafetyManager());
-    const auto& program = probe.controller().program();
-    for (std::size_t i = 0; i < program.segmentCount(); ++i)
-      loop_s += program.segmentLength(i) / (program.segmentSpeed(i) / 1000.0);
-  }
+  const double loop_s = programLoopS(sensors, scenario);
   scenario.duration_s = loop_s;
   cell_sim::CellSimulator sim(cell(), sensors, scenario, depth_safety::testing::withoutSafetyManager());
   RobotDepthModel model = makeModel(PaddingConfig());

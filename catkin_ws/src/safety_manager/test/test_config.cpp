@@ -44,7 +44,7 @@ TEST(SafetyManagerConfig, TheShippedFileIsAcceptedWithItsValues)
   EXPECT_DOUBLE_EQ(m.rules.d_min_m, 0.05);
   EXPECT_DOUBLE_EQ(m.rules.d_max_m, 0.25);
   EXPECT_DOUBLE_EQ(m.rules.distance.max_age_s, 0.15);
-  EXPECT_EQ(m.request_senders, (std::vector<std::string>{ "/safety_request", "/session_executor" }));
+  EXPECT_EQ(m.request_senders, (std::vector<std::string>{ "/safety_request", "/session_executor", "/cell_hmi" }));
   EXPECT_EQ(m.initial_phase, "MF");
   EXPECT_EQ(r.effective().count("key_file"), 0u) << "where the key is kept is not hashed";
 }

@@ -6,7 +6,8 @@
    CSV. It prints the latency from a ROS message at the HMI to the page updated.
 2. kill -9 of the HMI: the safety manager's speed commands go on at their rate, its state and the
    robot's stay what they were, and the robot's safety link stays up (a web server's death is no
-   event of the safety chain)."""
+   event of the safety chain).
+3. The session's report from the database, printed to PDF by headless Chromium (hmi_report)."""
 import os
 import signal
 import subprocess
@@ -109,6 +110,17 @@ class HmiBrowser(unittest.TestCase):
         self.assertTrue(states_after <= states_before, "no new safety state after the kill")
         self.assertTrue(robot_after and robot_after <= robot_before, "the robot's state, link and motors as before")
         self.assertTrue(all(r[1] for r in robot_after), "the robot's safety link stays up")
+
+        # The session's report, printed to PDF by headless Chromium (hmi_report), from the database.
+        html, pdf = os.path.join(out_dir, "report.html"), os.path.join(out_dir, "report.pdf")
+        r = subprocess.run(["nice", "-n", "15", "rosrun", "cell_hmi", "hmi_report", rospy.get_param("~database_url"), "1", html, pdf],
+                           capture_output=True, text=True, timeout=120)
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        with open(pdf, "rb") as f:
+            self.assertEqual(f.read(4), b"%PDF")
+        with open(html) as f:
+            self.assertIn("qa_initial", f.read())
+        print("report: %s (%d bytes), %s" % (pdf, os.path.getsize(pdf), html))
 
 
 if __name__ == "__main__":

@@ -20,6 +20,7 @@
 //   GET  sessions/<id>                   -> the summary: steps, times, parameters, messages, QA
 //   GET  sessions/<id>/qa.csv            -> text/csv
 //   GET  sessions/<id>/qa.x3p            -> the last QA measurement as ISO 25178-72 X3P
+//   GET  sessions/<id>/report.html       -> the printable report (report.h)
 //   GET  users                           (supervisor) -> {users: [{name, role}]}
 //   POST users {name, role, password}    (supervisor)
 //   GET  audit                           (supervisor) -> {audit: [...]}
@@ -122,6 +123,7 @@ private:
   Response sessionSummary(std::int64_t id);
   Response sessionCsv(std::int64_t id);
   Response sessionX3p(std::int64_t id);
+  Response sessionReport(std::int64_t id);
   void audit(const std::string& user, const std::string& action, const std::string& details);
   std::vector<std::string> strategies() const;
 
@@ -138,6 +140,10 @@ private:
 /// 7 from /cell_hmi (anna): start refused: a person is inside"): accepted or not, and the reason;
 /// nothing when the event answers another request.
 std::optional<std::pair<bool, std::string>> safetyAnswer(const std::string& cause, const std::string& sender, std::uint32_t id);
+
+/// A session's summary as GET sessions/<id> answers it (steps, times, parameters, Sa, messages,
+/// QA measurements with their patches and verdicts); nothing for an unknown id.
+std::optional<nlohmann::json> sessionSummaryJson(cell_process::Database& db, std::int64_t id);
 
 /// {"error": message} with `status`.
 Response errorResponse(int status, const std::string& message);

@@ -162,6 +162,8 @@ try {
   } else {
     check(await page.locator('#summary-x3p').isHidden(), 'no X3P link before a QA measurement');
   }
+  const report = await page.request.get(new URL(`/api/sessions/${sessionId}/report.html`, url).toString());
+  check(report.ok() && /Polishing session/.test(await report.text()) && /qa_initial/.test(await report.text()), 'the session\'s report page');
   await page.screenshot({ path: path.join(outDir, 'hmi_after_process.png'), fullPage: true });
   log('screenshot', path.join(outDir, 'hmi_after_process.png'));
 
