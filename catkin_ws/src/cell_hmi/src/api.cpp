@@ -295,7 +295,7 @@ Response Api::route(const Request& request)
     if (rest.empty() || rest.size() > 18 || rest.find_first_not_of("0123456789") != std::string::npos)
       return errorResponse(400, "a session id is a positive number");
     const std::int64_t id = std::stoll(rest);
-    return csv ? sessionCsv(id) : x3p ? sessionX3p(id) : report ? sessionReport(id) : sessionSummary(id);
+    return csv ? sessionCsv(id) : x3p ? sessionX3p(id) : sessionSummary(id, report);
   }
   if (path == "/api/users" || path == "/api/audit")
   {
@@ -487,7 +487,7 @@ std::optional<json> sessionSummaryJson(cell_process::Database& db, std::int64_t 
   return out;
 }
 
-Response Api::sessionSummary(std::int64_t id)
+Response Api::sessionSummary(std::int64_t id, bool report)
 {
   std::optional<json> summary;
   {
@@ -496,18 +496,8 @@ Response Api::sessionSummary(std::int64_t id)
   }
   if (!summary)
     return errorResponse(404, "no session " + std::to_string(id));
-  return jsonResponse(200, *summary);
-}
-
-Response Api::sessionReport(std::int64_t id)
-{
-  std::optional<json> summary;
-  {
-    std::lock_guard<std::mutex> lock(db_mutex_);
-    summary = sessionSummaryJson(db_, id);
-  }
-  if (!summary)
-    return errorResponse(404, "no session " + std::to_string(id));
+  if (!report)
+    return jsonResponse(200, *summary);
   Response r;
   r.content_type = "text/html; charset=utf-8";
   r.body = sessionReportHtml(*summary, "<link rel=\"stylesheet\" href=\"/report.css\">");

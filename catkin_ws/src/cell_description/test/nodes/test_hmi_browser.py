@@ -68,17 +68,22 @@ class HmiBrowser(unittest.TestCase):
                 password = None
                 time.sleep(0.5)
         self.assertIsNotNone(password, "the HMI did not come up (or made no first supervisor) within 120 s")
-        # The cell settled first (the safety manager out of STARTING, moving at full speed).
-        settle = time.time() + 120
-        while time.time() < settle and watch.last_state() != "FULL_SPEED":
+        # The cell settled first: the safety manager at full speed for 5 s on end (its start-up
+        # transients over before Chromium's own start loads the cores).
+        settle, steady_since = time.time() + 120, None
+        while time.time() < settle:
+            full = watch.last_state() == "FULL_SPEED"
+            steady_since = (steady_since or time.time()) if full else None
+            if steady_since is not None and time.time() - steady_since >= 5.0:
+                break
             time.sleep(0.2)
         self.assertEqual(watch.last_state(), "FULL_SPEED", "the cell did not settle at full speed within 120 s")
         env = dict(os.environ, HMI_SUPERVISOR_PASSWORD=password)
         script = rospy.get_param("~script")
         # The browser stands in for the operator's panel, a computer of its own in a real cell:
-        # here it shares the cell's 2 cores, so it runs niced (Chromium inherits it) and cannot
-        # starve the simulator into stale sensors.
-        proc = subprocess.run(["nice", "-n", "15", "node", script, url, out_dir], env=env, cwd=os.path.dirname(script),
+        # here it shares the cell's 2 cores, so it runs at the lowest priority (Chromium inherits
+        # it; the simulator runs at nice 10) and cannot starve the simulator into stale sensors.
+        proc = subprocess.run(["nice", "-n", "19", "node", script, url, out_dir], env=env, cwd=os.path.dirname(script),
                               capture_output=True, text=True, timeout=480)
         sys.stdout.write(proc.stdout)
         sys.stderr.write(proc.stderr)
@@ -113,7 +118,7 @@ class HmiBrowser(unittest.TestCase):
 
         # The session's report, printed to PDF by headless Chromium (hmi_report), from the database.
         html, pdf = os.path.join(out_dir, "report.html"), os.path.join(out_dir, "report.pdf")
-        r = subprocess.run(["nice", "-n", "15", "rosrun", "cell_hmi", "hmi_report", rospy.get_param("~database_url"), "1", html, pdf],
+        r = subprocess.run(["nice", "-n", "19", "rosrun", "cell_hmi", "hmi_report", rospy.get_param("~database_url"), "1", html, pdf],
                            capture_output=True, text=True, timeout=120)
         self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
         with open(pdf, "rb") as f:

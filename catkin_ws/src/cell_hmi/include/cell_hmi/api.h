@@ -120,10 +120,9 @@ private:
   Response login(const Request& request);
   Response sessionCommand(const Login& who, const std::string& command, const nlohmann::json& body);
   Response setParameter(const Login& who, const nlohmann::json& body);
-  Response sessionSummary(std::int64_t id);
+  Response sessionSummary(std::int64_t id, bool report);  ///< JSON, or the report page
   Response sessionCsv(std::int64_t id);
   Response sessionX3p(std::int64_t id);
-  Response sessionReport(std::int64_t id);
   void audit(const std::string& user, const std::string& action, const std::string& details);
   std::vector<std::string> strategies() const;
 

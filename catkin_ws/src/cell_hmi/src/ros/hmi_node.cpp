@@ -246,21 +246,30 @@ private:
              file.c_str());
   }
 
+  // What makes a message of a fast topic news at once (the throttle below lets it through):
+  // the safety state's state and rule; for the other topics nothing but time.
+  static std::string changeKey(const cell_msgs::SafetyState& m) { return m.state + '\n' + m.rule; }
+  template <class M>
+  static std::string changeKey(const M&)
+  {
+    return "";
+  }
+
   template <class M>
   void subscribe(const std::string& topic, const std::string& part, double min_period_s)
   {
     subs_.push_back(nh_.subscribe<M>(topic, 1, [this, part, min_period_s](const boost::shared_ptr<const M>& m) {
       safety_channel::guarded("cell_hmi", part.c_str(), [&] {
-        nlohmann::json value = toJson(*m);
         const double now = wallMs();
         // Fast topics (the safety state at every evaluation) at most every min_period_s, unless
-        // what they say changes: the page needs an update within 200 ms, not 700 a second.
+        // what they say changes: the page needs an update within 200 ms, not 700 a second. Decided
+        // on the message, before it is turned into JSON.
         auto& last = last_[part];
-        const bool same = last.value.is_object() && value.contains("state") && last.value.contains("state") &&
-                          last.value["state"] == value["state"] && last.value.value("rule", "") == value.value("rule", "");
-        if ((same || !value.contains("state")) && last.value.is_object() && now - last.ms < min_period_s * 1e3)
+        const std::string key = changeKey(*m);
+        if (last.ms > 0.0 && key == last.key && now - last.ms < min_period_s * 1e3)
           return;
-        last = { value, now };
+        last = { key, now };
+        nlohmann::json value = toJson(*m);
         updateAlarms(live_, part, value, now);
         live_.set(part, std::move(value), now);
       });
@@ -323,8 +332,8 @@ private:
   std::unique_ptr<Api> api_;
   struct Last
   {
-    nlohmann::json value;
-    double ms = 0.0;
+    std::string key;  // changeKey of the message passed on last
+    double ms = 0.0;  // when (wall ms; 0: never)
   };
   std::map<std::string, Last> last_;  // the ROS callbacks' (one spinner thread)
   std::vector<ros::Subscriber> subs_;
