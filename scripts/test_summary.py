@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """Summarises the JUnit XML results that catkin's run_tests leaves in build/test_results.
 
-Prints one line per failed test case with its message, then `N passed, N failed` (and
-`, N skipped` when some were skipped) as the last line. Exits 1 when anything failed or when no
+Prints one line per failed test case with the first line of its message and, indented below it,
+the message's last lines (up to 20: where a failure says why, a test's own output ends), then
+`N passed, N failed` (and `, N skipped` when some were skipped) as the last line. Exits 1 when anything failed or when no
 test ran at all.
 """
 import glob
@@ -10,12 +11,14 @@ import os
 import sys
 import xml.etree.ElementTree as ET
 
+TAIL_LINES = 20
+
 
 def cases(path):
     try:
         root = ET.parse(path).getroot()
     except ET.ParseError as e:
-        yield ("%s (unreadable result file)" % os.path.basename(path), "failed", str(e))
+        yield ("%s (unreadable result file)" % os.path.basename(path), "failed", [str(e)])
         return
     suites = [root] if root.tag == "testsuite" else root.iter("testsuite")
     for suite in suites:
@@ -25,8 +28,9 @@ def cases(path):
             if bad is None:
                 bad = case.find("error")
             if bad is not None:
-                text = (bad.get("message") or bad.text or "").strip().splitlines()
-                yield (name, "failed", text[0][:300] if text else "")
+                lines = [l.rstrip() for l in (bad.get("message") or bad.text or "").strip().splitlines()]
+                lines = [l for l in lines if l.strip()]
+                yield (name, "failed", ([lines[0][:300]] if lines else [""]) + [l[:300] for l in lines[1:][-TAIL_LINES:]])
             elif case.find("skipped") is not None:
                 yield (name, "skipped", "")
             else:
@@ -41,7 +45,9 @@ def main():
         for name, status, message in cases(path):
             counts[status] += 1
             if status == "failed":
-                print("FAILED %s: %s  [%s]" % (name, message, os.path.relpath(path, results_dir)))
+                print("FAILED %s: %s  [%s]" % (name, message[0], os.path.relpath(path, results_dir)))
+                for line in message[1:]:
+                    print("    | " + line)
     if not files:
         print("no test results in %s" % results_dir)
     line = "%d passed, %d failed" % (counts["passed"], counts["failed"])

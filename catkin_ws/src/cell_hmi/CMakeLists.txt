@@ -22,7 +22,7 @@ catkin_package(
 include_directories(include ${catkin_INCLUDE_DIRS})
 
 # The ROS-free core: logins, the live state and alarms, the API.
-add_library(cell_hmi_core src/api.cpp src/auth.cpp src/live_state.cpp src/report.cpp)
+add_library(cell_hmi_core src/api.cpp src/auth.cpp src/live_state.cpp src/report.cpp src/uploads.cpp)
 target_include_directories(cell_hmi_core PUBLIC ${SODIUM_INCLUDE_DIRS})
 target_link_libraries(cell_hmi_core PUBLIC nlohmann_json::nlohmann_json ${SODIUM_LIBRARIES} ${catkin_LIBRARIES} Threads::Threads)
 
@@ -53,6 +53,12 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_hmi_auth cell_hmi_core gtest_main)
   catkin_add_gtest(test_hmi_api test/test_api.cpp)
   target_link_libraries(test_hmi_api cell_hmi_core gtest_main)
+  target_compile_definitions(test_hmi_api PRIVATE CELL_HMI_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+  # The browser suite's history: one finished session with two QA measurements (hmi_browser.test,
+  # ./cell hmi-screenshots).
+  add_executable(hmi_seed_history test/seed_history.cpp)
+  target_link_libraries(hmi_seed_history ${catkin_LIBRARIES})
+  install(TARGETS hmi_seed_history RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
   catkin_add_gtest(test_hmi_ros_json test/test_ros_json.cpp)
   target_include_directories(test_hmi_ros_json PRIVATE src/ros)
   target_link_libraries(test_hmi_ros_json cell_hmi_core gtest_main)

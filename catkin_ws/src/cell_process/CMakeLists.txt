@@ -27,7 +27,7 @@ else()
   find_package(catkin REQUIRED COMPONENTS cell_msgs roscpp safety_channel std_msgs)
   catkin_package(
     INCLUDE_DIRS include
-    LIBRARIES cell_process_types cell_process_toolpath cell_process_rapid cell_process_qa cell_process_session cell_process_db
+    LIBRARIES cell_process_types cell_process_toolpath cell_process_rapid cell_process_qa cell_process_session cell_process_package cell_process_db
     CATKIN_DEPENDS cell_msgs roscpp safety_channel std_msgs
   )
   if(CATKIN_ENABLE_TESTING)
@@ -66,7 +66,7 @@ endif()
 
 if(NOT CELL_PROCESS_STANDALONE)
   include(cmake/ros.cmake)     # the session executor (ROS layer)
-  install(TARGETS cell_process_types cell_process_toolpath cell_process_qa cell_process_session cell_process_db
+  install(TARGETS cell_process_types cell_process_toolpath cell_process_qa cell_process_session cell_process_package cell_process_db
     ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
     LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
     RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})

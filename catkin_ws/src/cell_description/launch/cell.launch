@@ -134,5 +134,6 @@
     <arg name="database_url" value="$(arg database_url)"/>
     <arg name="key_file" value="$(arg key_file)"/>
     <arg name="initial_password_file" value="$(arg data_dir)/hmi_initial_password"/>
+    <arg name="uploads_dir" value="$(arg data_dir)/strategies"/>
   </include>
 </launch>

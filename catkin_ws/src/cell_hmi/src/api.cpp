@@ -1,10 +1,13 @@
 #include "cell_hmi/api.h"
+#include "cell_hmi/uploads.h"
+#include "cell_process/qa_model.h"
 
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <sstream>
 
 #include "cell_process/database.h"
@@ -27,6 +30,7 @@ Response jsonResponse(int status, const json& body)
 }
 
 const std::vector<std::string> kSessionCommands = { "start", "pause", "resume", "intervene", "confirm", "abort" };
+const std::vector<std::string> kSafetyRequests = { "start", "reset", "enter" };
 
 std::optional<double> number(const json& body, const char* key)
 {
@@ -133,7 +137,37 @@ std::vector<std::string> Api::strategies() const
     if (e.is_regular_file() && e.path().extension() == ".yaml")
       out.push_back(e.path().stem().string());
   std::sort(out.begin(), out.end());
+  if (options_.uploads)
+    for (const auto& n : options_.uploads->names())
+      out.push_back("uploaded/" + n);
   return out;
+}
+
+std::string Api::strategyFile(const std::string& name) const
+{
+  const std::vector<std::string> known = strategies();
+  if (std::find(known.begin(), known.end(), name) == known.end())
+    return "";
+  if (name.rfind("uploaded/", 0) == 0)
+    return options_.uploads->path(name.substr(9));
+  return (std::filesystem::path(options_.strategies_dir) / (name + ".yaml")).string();
+}
+
+Response Api::upload(const Login& who, const UploadFile& strategy, const std::vector<UploadFile>& modules, const std::string& from)
+{
+  if (!options_.uploads)
+    return errorResponse(404, "this HMI takes no uploads (no uploads folder configured)");
+  try
+  {
+    const UploadResult r = options_.uploads->store(strategy, modules);
+    audit(who.user, "strategy stored", "uploaded/" + r.name + " from " + from + ": " + r.summary);
+    return jsonResponse(200, { { "name", "uploaded/" + r.name }, { "summary", r.summary }, { "warnings", r.warnings } });
+  }
+  catch (const UploadError& e)
+  {
+    audit(who.user, "strategy refused", from + ": " + e.what());
+    return errorResponse(400, e.what());
+  }
 }
 
 Response Api::handle(const Request& request)
@@ -199,8 +233,9 @@ Response Api::route(const Request& request)
   const bool post = request.method == "POST";
   if (request.method != "GET" && !post)
     return errorResponse(405, "method not allowed");
-  if (request.body.size() > options_.max_body_bytes)
-    return errorResponse(413, "the body is larger than " + std::to_string(options_.max_body_bytes) + " bytes");
+  const std::size_t max_body = path == "/api/strategies/upload" ? options_.max_upload_bytes : options_.max_body_bytes;
+  if (request.body.size() > max_body)
+    return errorResponse(413, "the body is larger than " + std::to_string(max_body) + " bytes");
   if (path == "/api/login" && post)
     return login(request);
 
@@ -235,7 +270,56 @@ Response Api::route(const Request& request)
   if (path == "/api/state" && !post)
     return jsonResponse(200, live_.snapshot());
   if (path == "/api/strategies" && !post)
-    return jsonResponse(200, { { "strategies", strategies() } });
+  {
+    std::vector<cell_process::StrategySummary> recorded;
+    {
+      std::lock_guard<std::mutex> lock(db_mutex_);
+      recorded = db_.strategies();
+    }
+    json rec = json::array();
+    for (const auto& r : recorded)
+      rec.push_back({ { "id", r.id }, { "name", r.name }, { "created_s", r.created_s }, { "modules", r.module_count },
+                      { "content_hash", r.content_hash } });
+    return jsonResponse(200, { { "strategies", strategies() }, { "uploads", static_cast<bool>(options_.uploads) }, { "recorded", rec } });
+  }
+  if (path == "/api/strategies/upload" && post)
+  {
+    auto file = [](const json& j) -> std::optional<UploadFile> {
+      if (!j.is_object() || !j.contains("name") || !j["name"].is_string() || !j.contains("text") || !j["text"].is_string())
+        return std::nullopt;
+      return UploadFile{ j["name"].get<std::string>(), j["text"].get<std::string>() };
+    };
+    const auto strategy = body.contains("strategy") ? file(body["strategy"]) : std::nullopt;
+    if (!strategy)
+      return errorResponse(400, "strategy is {name, text}: the strategy file");
+    if (!body.contains("modules") || !body["modules"].is_array())
+      return errorResponse(400, "modules is a list of {name, text}: the RAPID module files");
+    std::vector<UploadFile> modules;
+    for (const auto& m : body["modules"])
+    {
+      const auto f = file(m);
+      if (!f)
+        return errorResponse(400, "modules is a list of {name, text}: the RAPID module files");
+      modules.push_back(*f);
+    }
+    return upload(*who, *strategy, modules, "an upload of " + strategy->name.substr(0, 80));
+  }
+  if (path == "/api/strategies/from_database" && post)
+  {
+    if (!body.contains("id") || !body["id"].is_number_integer())
+      return errorResponse(400, "id is the database's strategy id");
+    std::optional<cell_process::StrategyRecord> record;
+    {
+      std::lock_guard<std::mutex> lock(db_mutex_);
+      record = db_.strategy(body["id"].get<std::int64_t>());
+    }
+    if (!record)
+      return errorResponse(404, "no strategy " + std::to_string(body["id"].get<std::int64_t>()) + " in the database");
+    std::vector<UploadFile> modules;
+    for (const auto& m : record->modules)
+      modules.push_back({ m.file_name, m.text });
+    return upload(*who, { record->name + ".yaml", record->yaml }, modules, "the database's strategy " + std::to_string(record->id));
+  }
   if (path == "/api/session/load" && post)
     return sessionCommand(*who, "load", body);
   if (path == "/api/session/parameter" && post)
@@ -247,9 +331,11 @@ Response Api::route(const Request& request)
       return errorResponse(404, "no session command '" + command + "'");
     return sessionCommand(*who, command, body);
   }
-  if ((path == "/api/safety/start" || path == "/api/safety/reset") && post)
+  if (path.rfind("/api/safety/", 0) == 0 && post)
   {
     const std::string request_name = path.substr(std::string("/api/safety/").size());
+    if (std::find(kSafetyRequests.begin(), kSafetyRequests.end(), request_name) == kSafetyRequests.end())
+      return errorResponse(404, "no safety request '" + request_name + "'");
     const Backend::Answer a = backend_.safetyRequest(request_name, who->user);
     audit(who->user, "safety " + request_name, a.ok ? "accepted" : "refused: " + a.message);
     return jsonResponse(a.ok ? 200 : 409, { { "accepted", a.ok }, { "reason", a.message } });
@@ -287,14 +373,19 @@ Response Api::route(const Request& request)
     const auto endsWith = [&](const std::string& tail) {
       return rest.size() > tail.size() && rest.compare(rest.size() - tail.size(), tail.size(), tail) == 0;
     };
-    const bool csv = endsWith("/qa.csv"), x3p = endsWith("/qa.x3p"), report = endsWith("/report.html");
+    const bool csv = endsWith("/qa.csv"), x3p = endsWith("/qa.x3p"), report = endsWith("/report.html"),
+               suggestion = endsWith("/suggestion");
     if (csv || x3p)
       rest.resize(rest.size() - 7);
     if (report)
       rest.resize(rest.size() - 12);
+    if (suggestion)
+      rest.resize(rest.size() - 11);
     if (rest.empty() || rest.size() > 18 || rest.find_first_not_of("0123456789") != std::string::npos)
       return errorResponse(400, "a session id is a positive number");
     const std::int64_t id = std::stoll(rest);
+    if (suggestion)
+      return sessionSuggestion(id);
     return csv ? sessionCsv(id) : x3p ? sessionX3p(id) : sessionSummary(id, report);
   }
   if (path == "/api/users" || path == "/api/audit")
@@ -355,10 +446,9 @@ Response Api::sessionCommand(const Login& who, const std::string& command, const
   if (command == "load")
   {
     const std::string name = text(body, "strategy");
-    const std::vector<std::string> known = strategies();
-    if (std::find(known.begin(), known.end(), name) == known.end())
-      return errorResponse(400, "no shipped strategy '" + name + "'");
-    c.strategy_file = (std::filesystem::path(options_.strategies_dir) / (name + ".yaml")).string();
+    c.strategy_file = strategyFile(name);
+    if (c.strategy_file.empty())
+      return errorResponse(400, "no strategy '" + name.substr(0, 80) + "' (a shipped one or uploaded/<name>)");
     c.modality = text(body, "modality");
     if (c.modality.empty())
       c.modality = "cascade";
@@ -431,7 +521,54 @@ Response Api::setParameter(const Login& who, const json& body)
   return errorResponse(400, "step " + std::to_string(static_cast<long>(*step)) + " has no parameter '" + name + "'");
 }
 
-std::optional<json> sessionSummaryJson(cell_process::Database& db, std::int64_t id)
+namespace
+{
+
+/// The go/no-go verdict per zone of a measurement, against the part's thresholds at the QA step's
+/// own target (its parameter target_sa_um, as the session judged it; else the zones' targets):
+/// {zones: [{zone, mean_sa_um, max_sa_um, patches, verdict, target_sa_um, warn_sa_um, fail_sa_um}],
+/// verdict, judged_at}; nothing without thresholds for the part.
+std::optional<json> zoneVerdictsJson(const cell_process::StoredQaMeasurement& m, const cell_process::SessionDetail& d,
+                                     const cell_process::Thresholds* thresholds)
+{
+  if (!thresholds)
+    return std::nullopt;
+  const auto part = thresholds->parts.find(d.part.name);
+  if (part == thresholds->parts.end())
+    return std::nullopt;
+  cell_process::PartThresholds bands = part->second;
+  std::string judged_at = "the zones' own targets";
+  for (const auto& s : d.steps)
+    if (s.run.id == m.step_run_id)
+      if (const auto t = s.run.parameters.find("target_sa_um"); t != s.run.parameters.end())
+      {
+        bands = cell_process::withTarget(part->second, t->second);
+        judged_at = "the step's target " + cell_process::formatValue(t->second) + " um";
+      }
+  try
+  {
+    const std::vector<cell_process::ZoneVerdict> zones = cell_process::judgeMeasurement(m.measurement, bands);
+    json out = json::array();
+    for (const auto& z : zones)
+    {
+      const cell_process::ZoneBands& b = bands.bands.at(z.zone);
+      out.push_back({ { "zone", z.zone }, { "mean_sa_um", std::isfinite(z.mean_sa_um) ? json(z.mean_sa_um) : json() },
+                      { "max_sa_um", std::isfinite(z.max_sa_um) ? json(z.max_sa_um) : json() }, { "patches", z.patches },
+                      { "verdict", cell_process::verdictName(z.verdict) }, { "target_sa_um", b.target_sa_um },
+                      { "warn_sa_um", b.warn_sa_um }, { "fail_sa_um", b.fail_sa_um } });
+    }
+    return json{ { "zones", out }, { "verdict", cell_process::verdictName(cell_process::overallVerdict(zones)) },
+                 { "judged_at", judged_at } };
+  }
+  catch (const std::exception& e)
+  {
+    return json{ { "zones_error", e.what() } };  // e.g. a patch of a zone the thresholds do not know
+  }
+}
+
+}  // namespace
+
+std::optional<json> sessionSummaryJson(cell_process::Database& db, std::int64_t id, const cell_process::Thresholds* thresholds)
 {
   if (!db.sessionRecord(id))
     return std::nullopt;
@@ -465,10 +602,13 @@ std::optional<json> sessionSummaryJson(cell_process::Database& db, std::int64_t 
       patches.push_back({ { "row", p.row }, { "col", p.col }, { "x_m", p.x_m }, { "y_m", p.y_m }, { "sa_um", p.sa_um },
                           { "zone", p.zone }, { "verdict", v ? json(cell_process::verdictName(*v)) : json() } });
     }
-    measurements.push_back({ { "step_run_id", m.step_run_id }, { "step_index", m.step_index }, { "step", m.step_id },
-                             { "measured_s", m.measured_s }, { "mean_sa_um", m.mean_sa_um }, { "rows", m.measurement.rows },
-                             { "cols", m.measurement.cols }, { "patch_size_m", m.measurement.patch_size_m },
-                             { "patches", patches } });
+    json measurement = { { "step_run_id", m.step_run_id }, { "step_index", m.step_index }, { "step", m.step_id },
+                         { "measured_s", m.measured_s }, { "mean_sa_um", m.mean_sa_um }, { "rows", m.measurement.rows },
+                         { "cols", m.measurement.cols }, { "patch_size_m", m.measurement.patch_size_m },
+                         { "patches", patches } };
+    if (const auto z = zoneVerdictsJson(m, d, thresholds))
+      measurement.update(*z);
+    measurements.push_back(measurement);
   }
   const auto& r = d.session;
   json out = { { "id", r.id },
@@ -492,7 +632,7 @@ Response Api::sessionSummary(std::int64_t id, bool report)
   std::optional<json> summary;
   {
     std::lock_guard<std::mutex> lock(db_mutex_);
-    summary = sessionSummaryJson(db_, id);
+    summary = sessionSummaryJson(db_, id, options_.thresholds.get());
   }
   if (!summary)
     return errorResponse(404, "no session " + std::to_string(id));
@@ -502,6 +642,73 @@ Response Api::sessionSummary(std::int64_t id, bool report)
   r.content_type = "text/html; charset=utf-8";
   r.body = sessionReportHtml(*summary, "<link rel=\"stylesheet\" href=\"/report.css\">");
   return r;
+}
+
+Response Api::sessionSuggestion(std::int64_t id)
+{
+  if (!options_.thresholds)
+    return errorResponse(404, "this HMI has no thresholds file: no suggestions");
+  std::lock_guard<std::mutex> lock(db_mutex_);
+  if (!db_.sessionRecord(id))
+    return errorResponse(404, "no session " + std::to_string(id));
+  const cell_process::SessionDetail d = db_.session(id);
+  // The next part of this kind starts as this one did: its first QA measurement is the start.
+  const std::vector<cell_process::StoredQaMeasurement> qa = db_.qaMeasurements(id);
+  const auto first = std::min_element(qa.begin(), qa.end(), [](const auto& a, const auto& b) { return a.measured_s < b.measured_s; });
+  if (first == qa.end())
+    return errorResponse(409, "session " + std::to_string(id) + " has no QA measurement: the next part's starting roughness is unknown");
+  if (!(d.part.size_x_m > 0.0 && d.part.size_y_m > 0.0))
+    return errorResponse(409, "part '" + d.part.name + "' has no size in the database");
+  const auto part = options_.thresholds->parts.find(d.part.name);
+  if (part == options_.thresholds->parts.end() || part->second.bands.empty())
+    return errorResponse(409, "part '" + d.part.name + "' has no QA thresholds: no target to suggest for");
+  cell_process::SuggestionQuery q;
+  q.material = d.part.material;
+  q.size_x_m = d.part.size_x_m;
+  q.size_y_m = d.part.size_y_m;
+  q.current_sa_um = first->mean_sa_um;
+  q.target_sa_um = std::numeric_limits<double>::infinity();
+  std::string strictest;
+  for (const auto& [zone, bands] : part->second.bands)
+    if (bands.target_sa_um < q.target_sa_um)
+    {
+      q.target_sa_um = bands.target_sa_um;
+      strictest = zone;
+    }
+  if (!(q.current_sa_um > 0.0))
+    return errorResponse(409, "session " + std::to_string(id) + "'s first QA measurement has no roughness");
+  const std::vector<cell_process::Suggestion> found = db_.suggest(q);
+  auto terms = [](const cell_process::DistanceTerms& t) {
+    return json{ { "material", t.material }, { "geometry", t.geometry }, { "sa_before", t.sa_before }, { "sa_after", t.sa_after } };
+  };
+  json suggestions = json::array();
+  json without = json::array();
+  for (const auto phase : q.phases)
+  {
+    const std::string name = cell_process::phaseName(phase);
+    const auto s = std::find_if(found.begin(), found.end(), [&](const auto& x) { return x.phase == name; });
+    if (s == found.end())
+    {
+      without.push_back(name);
+      continue;
+    }
+    json evidence = json::array();
+    for (const auto& e : s->evidence)
+      evidence.push_back({ { "session_id", e.session_id }, { "step_run_id", e.step_run_id }, { "part", e.part_name },
+                           { "material", e.material }, { "size_x_m", e.size_x_m }, { "size_y_m", e.size_y_m },
+                           { "sa_before_um", e.sa_before_um }, { "sa_after_um", e.sa_after_um }, { "started_s", e.started_s },
+                           { "distance", e.distance }, { "terms", terms(e.terms) } });
+    suggestions.push_back({ { "phase", s->phase }, { "parameters", s->parameters }, { "session_id", s->session_id },
+                            { "step_run_id", s->step_run_id }, { "distance", s->distance }, { "sa_before_um", s->sa_before_um },
+                            { "sa_after_um", s->sa_after_um }, { "terms", terms(s->terms) }, { "evidence", evidence } });
+  }
+  return jsonResponse(200, { { "query",
+                               { { "part", d.part.name }, { "material", q.material }, { "size_x_m", q.size_x_m },
+                                 { "size_y_m", q.size_y_m }, { "current_sa_um", q.current_sa_um },
+                                 { "current_from", "the first QA measurement (step " + first->step_id + ")" },
+                                 { "target_sa_um", q.target_sa_um }, { "target_from", "zone " + strictest + "'s target" } } },
+                             { "suggestions", suggestions },
+                             { "without", without } });
 }
 
 Response Api::sessionX3p(std::int64_t id)

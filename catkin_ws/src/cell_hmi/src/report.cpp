@@ -117,6 +117,17 @@ std::string sessionReportHtml(const json& s, const std::string& style)
       h << "</tr>";
     }
     h << "</table>\n";
+    if (m.contains("zones"))
+    {
+      h << "<p>Verdict per zone (" << str(m["judged_at"]) << "): <b>" << str(m["verdict"]) << "</b></p>\n"
+        << "<table class=\"grid\"><thead><tr><th>Zone</th><th>Patches</th><th>Mean Sa</th><th>Worst Sa</th>"
+        << "<th>Target / warn / fail (&micro;m)</th><th>Verdict</th></tr></thead><tbody>\n";
+      for (const auto& z : m["zones"])
+        h << "<tr class=\"v-" << str(z["verdict"]) << "\"><td>" << str(z["zone"]) << "</td><td>" << z.value("patches", 0) << "</td><td>"
+          << num(z["mean_sa_um"]) << "</td><td>" << num(z["max_sa_um"]) << "</td><td>" << num(z["target_sa_um"]) << " / "
+          << num(z["warn_sa_um"]) << " / " << num(z["fail_sa_um"]) << "</td><td>" << str(z["verdict"]) << "</td></tr>\n";
+      h << "</tbody></table>\n";
+    }
   }
   h << "<h2>Messages and safety events</h2>\n<table class=\"grid\"><tbody>\n";
   for (const auto& m : s["messages"])

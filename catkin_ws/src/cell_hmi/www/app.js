@@ -47,10 +47,40 @@ async function loggedIn(me) {
   $('login-view').hidden = true; $('tabs').hidden = false; $('who').hidden = false;
   for (const e of document.querySelectorAll('.supervisor-only')) e.hidden = me.role !== 'supervisor';
   show('inprocess');
-  const s = await api('GET', 'strategies');
-  $('strategy').replaceChildren(...(s.data.strategies || []).map((n) => { const o = el('option', n); o.value = n; return o; }));
+  await loadStrategies();
   connect();
 }
+
+// The strategies: the shipped ones, then the uploaded ones; and those the database recorded.
+async function loadStrategies(select) {
+  const s = await api('GET', 'strategies');
+  const option = (value, text) => { const o = el('option', text); o.value = value; return o; };
+  $('strategy').replaceChildren(...(s.data.strategies || []).map((n) => option(n, n)));
+  if (select) $('strategy').value = select;
+  $('upload-panel').hidden = !s.data.uploads;
+  $('recorded').replaceChildren(...(s.data.recorded || []).map((r) =>
+    option(r.id, '#' + r.id + ' ' + r.name + ' (' + new Date(r.created_s * 1000).toLocaleDateString() + ', ' + r.modules + ' modules)')));
+}
+function uploaded(r) {
+  const p = $('upload-answer');
+  p.classList.toggle('refused', !r.ok);
+  p.textContent = r.ok ? 'stored as ' + r.data.name + ': ' + r.data.summary +
+                         (r.data.warnings.length ? ' · warnings: ' + r.data.warnings.join('; ') : '')
+                       : 'refused, nothing stored: ' + (r.data.error || ('(' + r.status + ')'));
+  if (r.ok) loadStrategies(r.data.name);
+}
+$('upload-form').addEventListener('submit', async (ev) => {
+  ev.preventDefault();
+  const file = async (f) => ({ name: f.name, text: await f.text() });
+  const strategy = $('upload-strategy').files[0];
+  $('upload-answer').textContent = 'checking…';
+  uploaded(await api('POST', 'strategies/upload', {
+    strategy: await file(strategy), modules: await Promise.all([...$('upload-modules').files].map(file)) }));
+});
+$('from-database').addEventListener('click', async () => {
+  $('upload-answer').textContent = 'checking…';
+  uploaded(await api('POST', 'strategies/from_database', { id: Number($('recorded').value) }));
+});
 
 $('login-form').addEventListener('submit', async (ev) => {
   ev.preventDefault();
@@ -93,6 +123,9 @@ function apply(changes) {
   if (changes.messages && changes.messages.length) {
     hmi.messages = hmi.messages.concat(changes.messages).slice(-200);
     renderLog();
+    // The last contactless command the safety manager took or refused (its event "command '...'").
+    const command = hmi.messages.slice().reverse().find((m) => m.source === 'safety manager' && /^command '/.test(m.text));
+    if (command) $('last-command').textContent = command.text + ' (' + time(command.received_ms) + ')';
   }
   if (changes.alarms) { hmi.alarms = changes.alarms; renderAlarms(); }
   // Updated on the screen at the next frame: that is when the operator can see it.
@@ -246,30 +279,39 @@ for (const b of document.querySelectorAll('button[data-command]'))
     $('session-answer').classList.remove('refused');
     answer('session-answer', await api('POST', 'session/' + b.dataset.command), b.textContent + ': done');
   });
-$('safety-start').addEventListener('click', async () => {
-  $('safety-answer').textContent = 'asking the safety manager…';
-  const r = await api('POST', 'safety/start');
-  answer('safety-answer', r, 'start accepted');
-  if (!r.ok && r.data.reason !== undefined) $('safety-answer').textContent = 'start refused: ' + r.data.reason;
-});
-$('safety-reset-button').addEventListener('click', async () => {
-  $('safety-answer').textContent = 'asking the safety manager…';
-  const r = await api('POST', 'safety/reset');
-  answer('safety-answer', r, 'reset accepted');
-  if (!r.ok && r.data.reason !== undefined) $('safety-answer').textContent = 'reset refused: ' + r.data.reason;
-});
+// Start, reset and enter: requests to the safety manager, whose answer (and reason) is shown.
+for (const b of document.querySelectorAll('button[data-safety]'))
+  b.addEventListener('click', async () => {
+    const what = b.dataset.safety;
+    $('safety-answer').textContent = 'asking the safety manager…';
+    $('safety-answer').classList.remove('refused');
+    const r = await api('POST', 'safety/' + what);
+    answer('safety-answer', r, (r.ok && r.data.reason) || what + ' accepted');  // the manager's words: "enter accepted: speed limit on"
+    if (!r.ok && r.data.reason !== undefined) $('safety-answer').textContent = what + ' refused: ' + r.data.reason;
+  });
 
 // ---- QA maps -----------------------------------------------------------------------------
-function drawQa(container, m) {
+// A QA map: the patches coloured by verdict, row 0 (the part's y = min) at the bottom, as the
+// part lies in the cell. Options: region {r0, r1, c0, c1} (only those patches), before (another
+// measurement of the same grid: each patch shows before → after), onPick(patch, shift).
+function drawQa(container, m, opt = {}) {
   const c = $(container);
   if (!m) { c.replaceChildren(); return; }
-  c.style.gridTemplateColumns = 'repeat(' + m.cols + ', 1fr)';
-  // Row 0 is the part's y = min: drawn at the bottom, as the part lies in the cell.
-  const cells = m.patches.slice().sort((a, b) => (b.row - a.row) || (a.col - b.col)).map((p) => {
-    const d = el('div', fmt(p.sa_um, 3), p.verdict ? 'v-' + p.verdict : '');
-    d.title = 'row ' + p.row + ', col ' + p.col + ', zone ' + p.zone + ': Sa ' + fmt(p.sa_um, 3) + ' µm' + (p.verdict ? ', ' + p.verdict : '');
-    return d;
-  });
+  const g = opt.region || { r0: 0, r1: m.rows - 1, c0: 0, c1: m.cols - 1 };
+  const before = opt.before && opt.before.rows === m.rows && opt.before.cols === m.cols ? opt.before : null;
+  const at = (mm, p) => mm.patches.find((q) => q.row === p.row && q.col === p.col);
+  c.style.gridTemplateColumns = 'repeat(' + (g.c1 - g.c0 + 1) + ', 1fr)';
+  c.classList.toggle('zoomed', !!opt.region);
+  const cells = m.patches.filter((p) => p.row >= g.r0 && p.row <= g.r1 && p.col >= g.c0 && p.col <= g.c1)
+    .sort((a, b) => (b.row - a.row) || (a.col - b.col)).map((p) => {
+      const b = before ? at(before, p) : null;
+      const d = el('div', b ? fmt(b.sa_um, 3) + '→' + fmt(p.sa_um, 3) : fmt(p.sa_um, 3), p.verdict ? 'v-' + p.verdict : '');
+      d.dataset.row = p.row; d.dataset.col = p.col;
+      d.title = 'row ' + p.row + ', col ' + p.col + ' (x ' + fmt(p.x_m, 3) + ', y ' + fmt(p.y_m, 3) + ' m), zone ' + p.zone + ': Sa ' +
+                (b ? fmt(b.sa_um, 3) + ' → ' : '') + fmt(p.sa_um, 3) + ' µm' + (p.verdict ? ', ' + p.verdict : '');
+      if (opt.onPick) d.addEventListener('click', (ev) => opt.onPick(p, ev.shiftKey));
+      return d;
+    });
   c.replaceChildren(...cells);
 }
 async function loadLiveQa(id) {
@@ -317,16 +359,97 @@ async function loadSummary(id) {
       tr.appendChild(el('td', t, t === 'failed' ? 'state-failed' : ''));
     return tr;
   }));
-  $('summary-qa-select').replaceChildren(...s.qa.map((m, i) => { const o = el('option', 'step ' + m.step_index + ' (' + m.step + '): mean Sa ' + fmt(m.mean_sa_um, 3)); o.value = i; return o; }));
+  // The QA map: one measurement, optionally against another (before/after), zoomed to a region.
+  const label = (m) => 'step ' + m.step_index + ' (' + m.step + '): mean Sa ' + fmt(m.mean_sa_um, 3);
+  $('summary-qa-select').replaceChildren(...s.qa.map((m, i) => { const o = el('option', label(m)); o.value = i; return o; }));
   $('summary-qa-select').value = s.qa.length ? String(s.qa.length - 1) : '';
-  $('summary-qa-select').onchange = () => drawQa('summary-qa', s.qa[Number($('summary-qa-select').value)]);
-  drawQa('summary-qa', s.qa[s.qa.length - 1]);
+  const none = el('option', 'nothing'); none.value = '';
+  $('summary-qa-compare').replaceChildren(none, ...s.qa.map((m, i) => { const o = el('option', label(m)); o.value = i; return o; }));
+  $('summary-qa-compare').value = s.qa.length > 1 ? '0' : '';
+  hmi.qaView = { s, region: null, anchor: null };
+  $('summary-qa-select').onchange = $('summary-qa-compare').onchange = drawSummaryQa;
+  $('qa-whole').onclick = () => { hmi.qaView.region = null; hmi.qaView.anchor = null; drawSummaryQa(); };
+  drawSummaryQa();
+  loadSuggestion(s.id);
   $('summary-messages').replaceChildren(...s.messages.map((m) => {
     const tr = el('tr');
     for (const [t, c] of [[new Date(m.time_s * 1000).toLocaleTimeString()], [m.severity, 'sev-' + m.severity], [m.source], [m.text]])
       tr.appendChild(el('td', t, c));
     return tr;
   }));
+}
+
+function drawSummaryQa() {
+  const v = hmi.qaView;
+  const m = v.s.qa[Number($('summary-qa-select').value)];
+  const cmp = $('summary-qa-compare').value;
+  const before = cmp === '' || !m ? null : v.s.qa[Number(cmp)];
+  const pick = (p, shift) => {
+    if (shift && v.anchor) {
+      v.region = { r0: Math.min(v.anchor.row, p.row), r1: Math.max(v.anchor.row, p.row),
+                   c0: Math.min(v.anchor.col, p.col), c1: Math.max(v.anchor.col, p.col) };
+      v.anchor = null;
+    } else v.anchor = { row: p.row, col: p.col };
+    drawSummaryQa();
+  };
+  drawQa('summary-qa', m, { region: v.region, before: before && before !== m ? before : null, onPick: pick });
+  $('qa-whole').hidden = !v.region;
+  if (!m) { $('qa-region').textContent = 'no QA measurement in this session'; }
+  else if (v.region) {
+    const g = v.region, half = m.patch_size_m / 2;
+    const inside = m.patches.filter((p) => p.row >= g.r0 && p.row <= g.r1 && p.col >= g.c0 && p.col <= g.c1);
+    const xs = inside.map((p) => p.x_m), ys = inside.map((p) => p.y_m);
+    $('qa-region').textContent = 'zoomed: rows ' + g.r0 + '–' + g.r1 + ', cols ' + g.c0 + '–' + g.c1 + ' of ' + m.rows + ' × ' + m.cols +
+      ' (x ' + fmt(Math.min(...xs) - half, 3) + '–' + fmt(Math.max(...xs) + half, 3) + ' m, y ' + fmt(Math.min(...ys) - half, 3) + '–' +
+      fmt(Math.max(...ys) + half, 3) + ' m), ' + inside.length + ' patches, mean Sa ' +
+      fmt(inside.reduce((a, p) => a + p.sa_um, 0) / inside.length, 3) + ' µm';
+  } else $('qa-region').textContent = v.anchor ? 'from row ' + v.anchor.row + ', col ' + v.anchor.col + ': shift-click the opposite corner' : '';
+  // The verdict per zone, and with a comparison each zone's mean before → after.
+  $('summary-judged').textContent = m && m.judged_at ? '(' + m.judged_at + ')' : '';
+  $('summary-verdict').textContent = m ? (m.verdict || m.zones_error || '-') : '-';
+  $('summary-verdict').className = m && m.verdict ? 'v-' + m.verdict : '';
+  $('zone-compare-head').hidden = !before || before === m;
+  const zoneOf = (mm, z) => (mm && mm.zones || []).find((x) => x.zone === z);
+  $('summary-zone-rows').replaceChildren(...((m && m.zones) || []).map((z) => {
+    const tr = el('tr', undefined, 'v-' + z.verdict);
+    for (const t of [z.zone, z.patches, fmt(z.mean_sa_um, 3), fmt(z.max_sa_um, 3),
+                     fmt(z.target_sa_um, 3) + ' / ' + fmt(z.warn_sa_um, 3) + ' / ' + fmt(z.fail_sa_um, 3)])
+      tr.appendChild(el('td', t));
+    tr.appendChild(el('td', z.verdict, 'verdict'));
+    if (before && before !== m) {
+      const b = zoneOf(before, z.zone);
+      const change = b && b.mean_sa_um > 0 ? ' (' + fmt(100 * (z.mean_sa_um - b.mean_sa_um) / b.mean_sa_um, 0) + ' %)' : '';
+      tr.appendChild(el('td', (b ? fmt(b.mean_sa_um, 3) : '-') + ' → ' + fmt(z.mean_sa_um, 3) + change));
+    }
+    return tr;
+  }));
+}
+
+async function loadSuggestion(id) {
+  const r = await api('GET', 'sessions/' + id + '/suggestion');
+  $('suggestion-rows').replaceChildren(); $('evidence-rows').replaceChildren();
+  if (!r.ok) { $('suggestion-query').textContent = r.data.error || ('no suggestion (' + r.status + ')'); return; }
+  const q = r.data.query;
+  $('suggestion-query').textContent = 'For the next ' + q.part + ' (' + q.material + ', ' + fmt(q.size_x_m, 3) + ' × ' + fmt(q.size_y_m, 3) +
+    ' m) starting at Sa ' + fmt(q.current_sa_um, 3) + ' µm (' + q.current_from + '), to reach ' + fmt(q.target_sa_um, 3) + ' µm (' +
+    q.target_from + ')' + (r.data.without.length ? '; no past run reached it for ' + r.data.without.join(', ') : '') + '.';
+  const size = (e) => fmt(e.size_x_m, 2) + ' × ' + fmt(e.size_y_m, 2);
+  $('suggestion-rows').replaceChildren(...r.data.suggestions.map((g) => {
+    const tr = el('tr');
+    for (const t of [g.phase, Object.entries(g.parameters).map(([k, v]) => k + '=' + v).join(', '),
+                     'session ' + g.session_id + ', run ' + g.step_run_id, fmt(g.sa_before_um, 3) + ' → ' + fmt(g.sa_after_um, 3),
+                     fmt(g.distance, 3)])
+      tr.appendChild(el('td', t));
+    return tr;
+  }));
+  $('evidence-rows').replaceChildren(...r.data.suggestions.flatMap((g) => g.evidence.map((e) => {
+    const tr = el('tr');
+    for (const t of [g.phase, e.session_id, e.part, e.material, size(e), fmt(e.sa_before_um, 3) + ' → ' + fmt(e.sa_after_um, 3),
+                     fmt(e.distance, 3) + ' (material ' + fmt(e.terms.material, 0) + ', size ' + fmt(e.terms.geometry, 3) +
+                     ', start ' + fmt(e.terms.sa_before, 3) + ', below target ' + fmt(e.terms.sa_after, 3) + ')'])
+      tr.appendChild(el('td', t));
+    return tr;
+  })));
 }
 
 // ---- users -------------------------------------------------------------------------------

@@ -14,3 +14,15 @@ if(CATKIN_ENABLE_TESTING)
     endif()
   endforeach()
 endif()
+
+# A strategy with its modules, checked as a session runs it (strategy_package.h): the session
+# executor's load and the HMI's upload.
+add_library(cell_process_package src/strategy_package.cpp)
+target_link_libraries(cell_process_package cell_process_session cell_process_rapid cell_process_qa)
+set_target_properties(cell_process_package PROPERTIES POSITION_INDEPENDENT_CODE ON)
+if(CATKIN_ENABLE_TESTING)
+  cell_process_test(test_strategy_package test/test_strategy_package.cpp)
+  if(TARGET test_strategy_package)
+    target_link_libraries(test_strategy_package cell_process_package)
+  endif()
+endif()

@@ -421,6 +421,18 @@ const PartThresholds& Thresholds::part(const std::string& name) const
 // Verdicts
 // ------------------------------------------------------------------------------------------------
 
+std::vector<Verdict> judgePatches(const QaMeasurement& measurement, const PartThresholds& part)
+{
+  std::vector<Verdict> verdicts;
+  verdicts.reserve(measurement.patches.size());
+  for (const auto& p : measurement.patches)
+  {
+    const auto z = part.bands.find(p.zone);
+    verdicts.push_back(z == part.bands.end() ? Verdict::NoGo : judge(p.sa_um, z->second.target_sa_um, z->second.warn_sa_um));
+  }
+  return verdicts;
+}
+
 Verdict judge(double value_um, double go_max_um, double warn_max_um)
 {
   if (value_um <= go_max_um)

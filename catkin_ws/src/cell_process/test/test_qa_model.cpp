@@ -927,6 +927,30 @@ TEST(Thresholds, ZoneVerdictFromMeanAndWorstPatch)
       p.sa_um = 0.1;
   v = judgeMeasurement(m, t, "mould_insert_A");
   EXPECT_EQ(v[1].verdict, Verdict::Go);
+  // Per patch: the cavity's 0.10 is over its warn limit 0.08 (no-go), its 0.04 go; the rim's 0.1 go.
+  {
+    const std::vector<Verdict> pv = judgePatches(m, t.part("mould_insert_A"));
+    ASSERT_EQ(pv.size(), m.patches.size());
+    int go = 0, nogo = 0;
+    for (std::size_t i = 0; i < pv.size(); ++i)
+    {
+      go += pv[i] == Verdict::Go;
+      nogo += pv[i] == Verdict::NoGo;
+      if (m.patches[i].zone == "cavity" && m.patches[i].sa_um == 0.10)
+        EXPECT_EQ(pv[i], Verdict::NoGo);
+    }
+    EXPECT_EQ(go, 47);
+    EXPECT_EQ(nogo, 1);
+    QaMeasurement warn = m;
+    for (auto& p : warn.patches)
+      p.sa_um = p.zone == "rim" ? 0.2 : 0.04;  // rim: over its target 0.15, within warn 0.25
+    int warns = 0;
+    for (const Verdict x : judgePatches(warn, t.part("mould_insert_A")))
+      warns += x == Verdict::Warn;
+    EXPECT_EQ(warns, 32);
+    warn.patches[0].zone = "nowhere";
+    EXPECT_EQ(judgePatches(warn, t.part("mould_insert_A"))[0], Verdict::NoGo);
+  }
   m.patches[0].sa_um = 0.41;  // a rim patch beyond its fail limit
   v = judgeMeasurement(m, t, "mould_insert_A");
   EXPECT_EQ(v[1].verdict, Verdict::NoGo);

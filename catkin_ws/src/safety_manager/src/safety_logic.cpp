@@ -405,11 +405,12 @@ bool SafetyLogic::onCommand(Command command, double now_s, std::string* why)
       speed_limit_ = false;
       break;
     case Command::RequestEnter:
-      if (!isCollaborative(phase_))
-        return refuse(std::string("phase ") + phaseName(phase_) + " does not allow a person in the cell");
-      enter_requested_ = true;
-      speed_limit_ = true;  // a person coming in: SafeMove on
+    {
+      std::string reason;
+      if (!allowEnter(&reason))
+        return refuse(reason);
       break;
+    }
     default:
       break;
   }
@@ -488,6 +489,32 @@ bool SafetyLogic::requestStart(double now_s, std::string* why)
   motion_ = true;
   unclean_start_ = false;
   events_.push_back({ now_s, "", "", "start" });
+  return true;
+}
+
+bool SafetyLogic::allowEnter(std::string* why)
+{
+  if (!isCollaborative(phase_))
+  {
+    *why = std::string("phase ") + phaseName(phase_) + " does not allow a person in the cell";
+    return false;
+  }
+  enter_requested_ = true;
+  speed_limit_ = true;  // a person coming in: SafeMove on
+  return true;
+}
+
+bool SafetyLogic::requestEnter(double now_s, std::string* why)
+{
+  std::string reason;
+  if (!allowEnter(&reason))
+  {
+    if (why)
+      *why = reason;
+    events_.push_back({ now_s, "", "", "enter refused: " + reason });
+    return false;
+  }
+  events_.push_back({ now_s, "", "", "enter requested: speed limit on" });
   return true;
 }
 

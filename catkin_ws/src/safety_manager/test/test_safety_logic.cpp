@@ -1113,6 +1113,40 @@ TEST(Restart, AnOperatorsStartAtThePanelNeedsNoGestureButNeverOverridesALatch)
   EXPECT_NE(c.run(1.2).state, "STOPPED");
 }
 
+TEST(Restart, AnOperatorsRequestToEnterNeedsNoGestureAndNeverInAnAutomaticPhase)
+{
+  SafetyConfig config = Cell::instantStart();
+  Cell c(config, PersistedState{ false, "", false });
+  c.run(1.5);
+  ASSERT_FALSE(c.logic.communicationActive());
+  std::string why;
+  c.logic.setPhase(Phase::AF, c.t);
+  c.logic.takeEvents();
+  EXPECT_FALSE(c.logic.requestEnter(c.t, &why)) << "AF: nobody may come in";
+  EXPECT_EQ(why, "phase AF does not allow a person in the cell");
+  EXPECT_FALSE(c.logic.enterRequested());
+  std::vector<Event> events = c.logic.takeEvents();
+  ASSERT_EQ(events.size(), 1u);
+  EXPECT_EQ(events[0].cause, "enter refused: phase AF does not allow a person in the cell");
+  // A collaborative phase: granted without communication (the panel's request is signed).
+  c.logic.setPhase(Phase::MF, c.t);
+  c.logic.takeEvents();
+  why.clear();
+  EXPECT_TRUE(c.logic.requestEnter(c.t, &why)) << why;
+  EXPECT_TRUE(why.empty());
+  EXPECT_TRUE(c.logic.enterRequested());
+  EXPECT_TRUE(c.logic.speedLimitRequested());
+  events = c.logic.takeEvents();
+  ASSERT_EQ(events.size(), 1u);
+  EXPECT_EQ(events[0].cause, "enter requested: speed limit on");
+  // It lifts no stop: a latched emergency stop stays latched.
+  c.estop = true;
+  EXPECT_EQ(c.run(0.3).state, "EMERGENCY_STOP");
+  c.estop = false;
+  EXPECT_TRUE(c.logic.requestEnter(c.t, &why));
+  EXPECT_EQ(c.run(config.fault_clear_s + 0.1).state, "EMERGENCY_STOP");
+}
+
 TEST(SafetyLogic, TheFusionsProtectiveDistanceRaisesDMinWhenItIsInForce)
 {
   // With separation/use_for_d_min the fusion puts d_min at S_p (e.g. 0.7 m at 250 mm/s): a person

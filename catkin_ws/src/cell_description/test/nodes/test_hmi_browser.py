@@ -3,7 +3,9 @@
 1. Runs the browser suite (catkin_ws/src/cell_hmi/test/browser/hmi_browser.mjs: playwright-core
    driving Debian's chromium) against the running cell and the HMI: login, the shipped session,
    a parameter, an intervention, a refused request with its reason, the after-process view, the
-   CSV. It prints the latency from a ROS message at the HMI to the page updated.
+   CSV; on a seeded finished session (hmi_seed_history) the verdict per zone, before/after, the
+   zoom to a region and the suggestion for the next part. It prints the latency from a ROS
+   message at the HMI to the page updated.
 2. kill -9 of the HMI: the safety manager's speed commands go on at their rate, its state and the
    robot's stay what they were, and the robot's safety link stays up (a web server's death is no
    event of the safety chain).
@@ -53,6 +55,17 @@ def hmi_pids():
 
 
 class HmiBrowser(unittest.TestCase):
+    def settle(self, watch):
+        """Waits until the safety manager has been at full speed for 5 s on end (the cell's own
+        start-up transients over)."""
+        until, steady_since = time.time() + 120, None
+        while time.time() < until:
+            steady_since = (steady_since or time.time()) if watch.last_state() == "FULL_SPEED" else None
+            if steady_since is not None and time.time() - steady_since >= 5.0:
+                return
+            time.sleep(0.2)
+        self.fail("the cell did not settle at full speed within 120 s (it is %s)" % watch.last_state())
+
     def test_browser_suite_then_a_killed_hmi_changes_nothing(self):
         url = rospy.get_param("~url")
         out_dir = rospy.get_param("~out_dir")
@@ -68,26 +81,36 @@ class HmiBrowser(unittest.TestCase):
                 password = None
                 time.sleep(0.5)
         self.assertIsNotNone(password, "the HMI did not come up (or made no first supervisor) within 120 s")
-        # The cell settled first: the safety manager at full speed for 5 s on end (its start-up
-        # transients over before Chromium's own start loads the cores).
-        settle, steady_since = time.time() + 120, None
-        while time.time() < settle:
-            full = watch.last_state() == "FULL_SPEED"
-            steady_since = (steady_since or time.time()) if full else None
-            if steady_since is not None and time.time() - steady_since >= 5.0:
-                break
-            time.sleep(0.2)
-        self.assertEqual(watch.last_state(), "FULL_SPEED", "the cell did not settle at full speed within 120 s")
-        env = dict(os.environ, HMI_SUPERVISOR_PASSWORD=password)
+        # A finished session with two QA measurements in the database, as the executor records one
+        # (minutes of simulated polishing otherwise): the after-process view's zones, comparison,
+        # zoom and suggestion are checked on it.
+        seed = subprocess.run(["rosrun", "cell_hmi", "hmi_seed_history", rospy.get_param("~database_url"),
+                               rospy.get_param("~thresholds_file")], capture_output=True, text=True, timeout=60)
+        self.assertEqual(seed.returncode, 0, seed.stdout + seed.stderr)
+        history = seed.stdout.split()[-1]
+        # The cell's own start-up transients over first.
+        self.settle(watch)
+        env = dict(os.environ, HMI_SUPERVISOR_PASSWORD=password, HMI_HISTORY_SESSION=history)
         script = rospy.get_param("~script")
         # The browser stands in for the operator's panel, a computer of its own in a real cell:
         # here it shares the cell's 2 cores, so it runs at the lowest priority (Chromium inherits
-        # it; the simulator runs at nice 10) and cannot starve the simulator into stale sensors.
-        proc = subprocess.run(["nice", "-n", "19", "node", script, url, out_dir], env=env, cwd=os.path.dirname(script),
-                              capture_output=True, text=True, timeout=480)
-        sys.stdout.write(proc.stdout)
-        sys.stderr.write(proc.stderr)
-        self.assertEqual(proc.returncode, 0, "the browser suite failed:\n" + proc.stdout[-3000:] + proc.stderr[-2000:])
+        # it; the simulator runs at nice 10). The suite waits for the cell to settle again after
+        # Chromium's start (and resets it through the HMI if that start stopped it).
+        os.makedirs(out_dir, exist_ok=True)
+        log_path = os.path.join(out_dir, "hmi_browser.log")
+        with open(log_path, "w") as log:
+            proc = subprocess.Popen(["nice", "-n", "19", "node", script, url, out_dir], env=env, cwd=os.path.dirname(script),
+                                    stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
+            try:
+                rc = proc.wait(timeout=480)
+            except subprocess.TimeoutExpired:
+                os.killpg(proc.pid, signal.SIGKILL)  # node and its Chromium
+                proc.wait()
+                rc = "killed after 480 s"
+        with open(log_path) as log:
+            lines = log.read().splitlines()
+        sys.stdout.write("\n".join(lines) + "\n")
+        self.assertEqual(rc, 0, "the browser suite failed (exit %s); the last lines of %s:\n" % (rc, log_path) + "\n".join(lines[-25:]))
 
         # kill -9 of the HMI.
         pids = hmi_pids()
@@ -118,13 +141,16 @@ class HmiBrowser(unittest.TestCase):
 
         # The session's report, printed to PDF by headless Chromium (hmi_report), from the database.
         html, pdf = os.path.join(out_dir, "report.html"), os.path.join(out_dir, "report.pdf")
-        r = subprocess.run(["nice", "-n", "19", "rosrun", "cell_hmi", "hmi_report", rospy.get_param("~database_url"), "1", html, pdf],
+        r = subprocess.run(["nice", "-n", "19", "rosrun", "cell_hmi", "hmi_report", "--thresholds", rospy.get_param("~thresholds_file"),
+                            rospy.get_param("~database_url"), history, html, pdf],
                            capture_output=True, text=True, timeout=120)
         self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
         with open(pdf, "rb") as f:
             self.assertEqual(f.read(4), b"%PDF")
         with open(html) as f:
-            self.assertIn("qa_initial", f.read())
+            text = f.read()
+        self.assertIn("qa_initial", text)
+        self.assertIn("Verdict per zone (the zones&#39; own targets): <b>warn</b>", text)
         print("report: %s (%d bytes), %s" % (pdf, os.path.getsize(pdf), html))
 
 

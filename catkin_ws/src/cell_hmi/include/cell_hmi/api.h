@@ -10,17 +10,26 @@
 //   POST logout
 //   GET  me                              -> {user, role, csrf}
 //   GET  state                           -> LiveState::snapshot()
-//   GET  strategies                      -> {strategies: [name...]} (the shipped strategy files)
+//   GET  strategies                      -> {strategies: [name...], uploads, recorded: [...]}: the
+//                                           shipped files, then "uploaded/<name>" (uploads.h);
+//                                           recorded: the database's strategies {id, name, ...}
+//   POST strategies/upload {strategy: {name, text}, modules: [{name, text}...]}
+//                                        -> {name: "uploaded/<name>", summary, warnings}; 400 with
+//                                           why and nothing stored when a check fails
+//   POST strategies/from_database {id}   -> the same, for a strategy the database recorded
 //   POST session/load {strategy, modality, steps?}
 //   POST session/{start,pause,resume,intervene,confirm,abort}
 //   POST session/parameter {step, name, value}  (within the step's limits; a fixed one: supervisor)
-//   POST safety/{start,reset}            -> {accepted, reason}: the safety manager's answer
+//   POST safety/{start,reset,enter}      -> {accepted, reason}: the safety manager's answer
 //   POST alarms/ack {key}
 //   GET  sessions                        -> {sessions: [...]} (the database's, newest first)
 //   GET  sessions/<id>                   -> the summary: steps, times, parameters, messages, QA
 //   GET  sessions/<id>/qa.csv            -> text/csv
 //   GET  sessions/<id>/qa.x3p            -> the last QA measurement as ISO 25178-72 X3P
 //   GET  sessions/<id>/report.html       -> the printable report (report.h)
+//   GET  sessions/<id>/suggestion        -> the database's parameters for the next such part, with
+//                                           the evidence (Database::suggest): the part's material and
+//                                           size, its first QA's Sa, the strictest zone's target
 //   GET  users                           (supervisor) -> {users: [{name, role}]}
 //   POST users {name, role, password}    (supervisor)
 //   GET  audit                           (supervisor) -> {audit: [...]}
@@ -41,10 +50,14 @@
 namespace cell_process
 {
 class Database;
+struct Thresholds;
 }
 
 namespace cell_hmi
 {
+
+class StrategyUploads;  // uploads.h
+struct UploadFile;
 
 struct Request
 {
@@ -96,7 +109,10 @@ public:
 struct ApiOptions
 {
   std::string strategies_dir;  ///< the shipped strategies (*.yaml); load takes a name from there only
+  std::shared_ptr<StrategyUploads> uploads;  ///< null: no uploads ("uploaded/<name>" then unknown)
+  std::shared_ptr<const cell_process::Thresholds> thresholds;  ///< the parts' targets; null: no suggestions
   std::size_t max_body_bytes = 64 * 1024;
+  std::size_t max_upload_bytes = 4 * 1024 * 1024;  ///< strategies/upload (JSON: escaping makes it larger than the files)
   std::function<double()> steady_s;  ///< the clock of the login limits and sessions
   std::function<double()> wall_s;    ///< the time in the audit
 };
@@ -121,10 +137,13 @@ private:
   Response sessionCommand(const Login& who, const std::string& command, const nlohmann::json& body);
   Response setParameter(const Login& who, const nlohmann::json& body);
   Response sessionSummary(std::int64_t id, bool report);  ///< JSON, or the report page
+  Response upload(const Login& who, const UploadFile& strategy, const std::vector<UploadFile>& modules, const std::string& from);
   Response sessionCsv(std::int64_t id);
+  Response sessionSuggestion(std::int64_t id);
   Response sessionX3p(std::int64_t id);
   void audit(const std::string& user, const std::string& action, const std::string& details);
   std::vector<std::string> strategies() const;
+  std::string strategyFile(const std::string& name) const;  ///< "" when it is no strategy the HMI knows
 
   ApiOptions options_;
   Backend& backend_;
@@ -142,7 +161,9 @@ std::optional<std::pair<bool, std::string>> safetyAnswer(const std::string& caus
 
 /// A session's summary as GET sessions/<id> answers it (steps, times, parameters, Sa, messages,
 /// QA measurements with their patches and verdicts); nothing for an unknown id.
-std::optional<nlohmann::json> sessionSummaryJson(cell_process::Database& db, std::int64_t id);
+/// With thresholds, each measurement also has the verdict per zone (zones, verdict, judged_at).
+std::optional<nlohmann::json> sessionSummaryJson(cell_process::Database& db, std::int64_t id,
+                                                 const cell_process::Thresholds* thresholds = nullptr);
 
 /// {"error": message} with `status`.
 Response errorResponse(int status, const std::string& message);

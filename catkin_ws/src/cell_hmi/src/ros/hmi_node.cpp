@@ -11,14 +11,15 @@
 // Parameters: ~address (127.0.0.1; another address is a warning), ~port (8080), ~www_dir,
 //             ~strategies_dir, ~database_url, ~key_file, ~safety_manager (/safety_manager),
 //             ~answer_timeout_s (3), ~initial_password_file (written with a new supervisor's
-//             password when the database has no user; "" = none).
+//             password when the database has no user; "" = none), ~uploads_dir (uploaded
+//             strategies are stored here; "" = no uploads) with ~catalogue_file and
+//             ~thresholds_file (the checks an upload passes, as the session executor's; the
+//             thresholds also give the suggestions' targets).
 #include <ros/ros.h>
 
 #include <cell_msgs/SafetyRequest.h>
 #include <cell_msgs/SessionCommand.h>
 #include <std_msgs/String.h>
-
-#include <httplib.h>
 
 #include <chrono>
 #include <condition_variable>
@@ -27,11 +28,15 @@
 #include <sys/stat.h>
 
 #include "cell_hmi/api.h"
+#include "cell_hmi/uploads.h"
 #include "cell_process/database.h"
 #include "ros_json.h"
 #include "safety_channel/ros_channel.h"
 #include "safety_channel/ros_node.h"
 #include "safety_channel/ros_params.h"
+
+// Last: httplib.h brings <resolv.h>, whose macro _res breaks Eigen's headers (cell_process) after it.
+#include <httplib.h>
 
 namespace cell_hmi
 {
@@ -75,7 +80,9 @@ public:
   {
     cell_msgs::SafetyRequest r;
     r.header.stamp = ros::Time::now();
-    r.request = request == "reset" ? cell_msgs::SafetyRequest::RESET : cell_msgs::SafetyRequest::START;
+    // The Api passes only start, reset and enter.
+    r.request = request == "reset" ? cell_msgs::SafetyRequest::RESET :
+                request == "enter" ? cell_msgs::SafetyRequest::ENTER : cell_msgs::SafetyRequest::START;
     r.source = "HMI user " + user;
     std::unique_lock<std::mutex> lock(mutex_);
     r.id = ++next_id_;
@@ -160,7 +167,8 @@ public:
     {
       safety_channel::refuseUnknownParameters(pnh_, name,
                                               { "address", "port", "www_dir", "strategies_dir", "database_url", "key_file",
-                                                "safety_manager", "answer_timeout_s", "initial_password_file" });
+                                                "safety_manager", "answer_timeout_s", "initial_password_file", "uploads_dir",
+                                                "catalogue_file", "thresholds_file" });
     }
     catch (const std::invalid_argument& e)
     {
@@ -176,6 +184,10 @@ public:
     pnh_.param<std::string>("safety_manager", safety_manager, "/safety_manager");
     pnh_.param("answer_timeout_s", answer_timeout_s, answer_timeout_s);
     pnh_.param<std::string>("initial_password_file", initial_password_file, "");
+    std::string uploads_dir, catalogue_file, thresholds_file;
+    pnh_.param<std::string>("uploads_dir", uploads_dir, "");
+    pnh_.param<std::string>("catalogue_file", catalogue_file, "");
+    pnh_.param<std::string>("thresholds_file", thresholds_file, "");
     if (!(port_ > 0 && port_ < 65536))
       safety_channel::failStartup(name, "parameter ~port must be in 1..65535");
     if (!std::filesystem::is_directory(www) || !std::filesystem::exists(std::filesystem::path(www) / "index.html"))
@@ -196,11 +208,28 @@ public:
     {
       safety_channel::failStartup(name, e.what());
     }
-    backend_ = std::make_unique<RosBackend>(nh_, key, safety_manager, answer_timeout_s);
     ApiOptions options;
+    try
+    {
+      if (!thresholds_file.empty())
+        options.thresholds = std::make_shared<const cell_process::Thresholds>(cell_process::loadThresholds(thresholds_file));
+      if (!uploads_dir.empty())
+      {
+        if (catalogue_file.empty() || !options.thresholds)
+          throw std::invalid_argument("parameter ~uploads_dir needs ~catalogue_file and ~thresholds_file (an upload's checks)");
+        options.uploads = std::make_shared<StrategyUploads>(uploads_dir, cell_process::Catalogue::load(catalogue_file),
+                                                            *options.thresholds);
+      }
+    }
+    catch (const std::exception& e)
+    {
+      safety_channel::failStartup(name, e.what());
+    }
+    backend_ = std::make_unique<RosBackend>(nh_, key, safety_manager, answer_timeout_s);
     options.strategies_dir = strategies;
     options.steady_s = [] { return safety_channel::steadyNow(); };
     options.wall_s = wallS;
+    options_max_upload_ = options.max_upload_bytes + 1;  // the Api answers 413 itself, naming the limit
     api_ = std::make_unique<Api>(options, *backend_, live_, *db_);
 
     subscribe<cell_msgs::SessionState>("process/session", "session", 0.0);
@@ -279,7 +308,7 @@ private:
   void serve(const std::string& www)
   {
     server_.new_task_queue = [] { return new httplib::ThreadPool(12); };
-    server_.set_payload_max_length(1 << 20);
+    server_.set_payload_max_length(options_max_upload_);
     server_.set_default_headers({ { "X-Content-Type-Options", "nosniff" },
                                   { "X-Frame-Options", "DENY" },
                                   { "Referrer-Policy", "no-referrer" },
@@ -326,6 +355,7 @@ private:
   ros::NodeHandle nh_, pnh_;
   std::string address_;
   int port_ = 8080;
+  std::size_t options_max_upload_ = 1 << 20;
   std::unique_ptr<cell_process::Database> db_;
   LiveState live_;
   std::unique_ptr<RosBackend> backend_;

@@ -1,7 +1,9 @@
 // hmi_report: a session's report from the cell's database, as the HMI serves it
 // (GET /api/sessions/ID/report.html), but self-contained (the style inlined) and, with a PDF path,
 // printed to PDF by headless Chromium (CHROMIUM, default /usr/bin/chromium).
-//   hmi_report DATABASE_URL SESSION_ID OUT.html [OUT.pdf]
+//   hmi_report [--thresholds FILE] DATABASE_URL SESSION_ID OUT.html [OUT.pdf]
+// With the part's thresholds (cell_description/config/process/thresholds.yaml) each QA map has its
+// verdict per zone, as in the HMI.
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -14,6 +16,7 @@
 #include "cell_hmi/api.h"
 #include "cell_hmi/report.h"
 #include "cell_process/database.h"
+#include "cell_process/qa_model.h"
 
 namespace
 {
@@ -43,18 +46,30 @@ int run(const std::vector<std::string>& args)
 
 int main(int argc, char** argv)
 {
+  std::string thresholds_file;
+  std::vector<char*> args(argv, argv + argc);
+  if (args.size() >= 3 && std::string(args[1]) == "--thresholds")
+  {
+    thresholds_file = args[2];
+    args.erase(args.begin() + 1, args.begin() + 3);
+  }
+  argc = static_cast<int>(args.size());
+  argv = args.data();
   if (argc != 4 && argc != 5)
   {
-    std::cerr << "usage: hmi_report DATABASE_URL SESSION_ID OUT.html [OUT.pdf]\n";
+    std::cerr << "usage: hmi_report [--thresholds FILE] DATABASE_URL SESSION_ID OUT.html [OUT.pdf]\n";
     return 2;
   }
   try
   {
+    std::optional<cell_process::Thresholds> thresholds;
+    if (!thresholds_file.empty())
+      thresholds = cell_process::loadThresholds(thresholds_file);
     const std::string id_text = argv[2];
     if (id_text.empty() || id_text.find_first_not_of("0123456789") != std::string::npos)
       throw std::invalid_argument("a session id is a positive number: '" + id_text + "'");
     auto db = cell_process::Database::open(argv[1]);
-    const auto summary = cell_hmi::sessionSummaryJson(*db, std::stoll(id_text));
+    const auto summary = cell_hmi::sessionSummaryJson(*db, std::stoll(id_text), thresholds ? &*thresholds : nullptr);
     if (!summary)
       throw std::invalid_argument("no session " + id_text);
     std::ifstream css_file(std::string(CELL_HMI_WWW_DIR) + "/report.css");

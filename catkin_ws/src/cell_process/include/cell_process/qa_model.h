@@ -439,6 +439,9 @@ struct ZoneVerdict
 std::vector<ZoneVerdict> judgeMeasurement(const QaMeasurement& measurement, const Thresholds& thresholds,
                                           const std::string& part);
 std::vector<ZoneVerdict> judgeMeasurement(const QaMeasurement& measurement, const PartThresholds& part);
+/// The verdict per patch (same order): go at or below its zone's target, warn up to the zone's warn
+/// limit, no-go above, and no-go for a patch of no zone of the part.
+std::vector<Verdict> judgePatches(const QaMeasurement& measurement, const PartThresholds& part);
 /// The worst zone verdict (NoGo for an empty list).
 Verdict overallVerdict(const std::vector<ZoneVerdict>& zones);
 

@@ -46,6 +46,7 @@
 #include "cell_process/rapid.h"
 #include "cell_process/session.h"
 #include "cell_process/strategy.h"
+#include "cell_process/strategy_package.h"
 #include "cell_process/toolpath.h"
 #include "safety_channel/ros_channel.h"
 #include "safety_channel/ros_node.h"
@@ -485,16 +486,10 @@ private:
     }
     last_sa_um_ = sum / static_cast<double>(n);
     // The verdict per patch against the part's bands (its own target for a QA step that names one).
-    std::vector<Verdict> verdicts;
     const ParameterValues& params = r->second.request.parameters;
     const auto target = params.find("target_sa_um");
-    const auto bands = target == params.end() ? part : withTarget(part, target->second);
-    for (const auto& p : q.patches)
-    {
-      // A patch: go at or below its zone's target, warn up to the warn limit, no-go above.
-      const auto z = bands.bands.find(p.zone);
-      verdicts.push_back(z == bands.bands.end() ? Verdict::NoGo : judge(p.sa_um, z->second.target_sa_um, z->second.warn_sa_um));
-    }
+    const PartThresholds bands = target == params.end() ? part : withTarget(part, target->second);
+    const std::vector<Verdict> verdicts = judgePatches(q, bands);
     const auto run = step_runs_.find(r->second.request.step);
     const bool stored = run != step_runs_.end() &&
                         write("QA results", [this, sid = session_id_, rid = run->second, q, verdicts] { db_->addQaResults(sid, rid, q, verdicts); });
@@ -922,31 +917,24 @@ private:
     }
     try
     {
-      Strategy strategy = loadStrategy(file, catalogue_);
-      thresholds_.part(strategy.part.name);  // the part must have thresholds (throws naming it)
-      std::map<std::string, rapid::Module> modules;
-      for (const auto& path : strategy.modulePaths())
-      {
-        rapid::Module m = rapid::loadModule(path);
+      Strategy loaded = loadStrategy(file, catalogue_);
+      std::map<std::string, std::string> texts;  // each module entry as written -> its text
+      const std::vector<std::string> paths = loaded.modulePaths();
+      for (std::size_t i = 0; i < paths.size(); ++i)
+        texts[loaded.modules[i]] = readFile(paths[i]);
+      StrategyPackage package = checkStrategyPackage(std::move(loaded), texts, thresholds_);
+      for (const auto& [name, m] : package.modules)
         for (const auto& w : m.warnings)
           message(cell_msgs::ProcessMessage::WARNING, w.text());
-        modules[lower(Strategy::moduleName(path))] = std::move(m);  // a step names its module by the file's stem
-      }
-      for (const auto& s : strategy.steps)
-        if (s.robot())
-        {
-          const auto m = modules.find(lower(s.module));
-          if (m == modules.end())
-            throw std::runtime_error("step " + s.id + ": module '" + s.module + "' is not among the strategy's modules");
-          m->second.procedure(s.procedure);  // throws naming it
-        }
+      const Strategy& strategy = package.strategy;
+      std::map<std::string, rapid::Module>& modules = package.modules;
       Session session(strategy, modality, steps);
       // The database: the part, the strategy with its modules, the session (or the one resumed).
       StrategyRecord record;
       record.name = strategy.name;
       record.yaml = readFile(file);
-      for (const auto& path : strategy.modulePaths())
-        record.modules.push_back({ path.substr(path.find_last_of('/') + 1), readFile(path), "" });
+      for (std::size_t i = 0; i < paths.size(); ++i)
+        record.modules.push_back({ paths[i].substr(paths[i].find_last_of('/') + 1), texts[strategy.modules[i]], "" });
       std::int64_t part_id = 0, strategy_id = 0, session_id = resume_id;
       std::vector<std::size_t> done;
       const bool ok = guardedDbVoid([&] {

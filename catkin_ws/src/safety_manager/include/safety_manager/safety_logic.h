@@ -199,6 +199,11 @@ public:
   /// communication): refused while latched or still starting; gives the permission to move, which
   /// every safety rule still limits, as a gesture's start does.
   bool requestStart(double now_s, std::string* why = nullptr);
+  /// An operator's request to enter the cabin (at the panel or the HMI: a signed request, needing
+  /// no communication; the gesture's RequestEnter is the same request): refused unless the phase
+  /// allows a person in the cell; switches SafeMove's speed limit on. It opens no door and lifts no
+  /// stop: the person coming in is then seen and every rule applies.
+  bool requestEnter(double now_s, std::string* why = nullptr);
 
   /// The speed command and the state now. Records an event when the state changes.
   Decision evaluate(double now_s);
@@ -236,6 +241,8 @@ private:
   /// rawFaults with each cause held (Held) after it went.
   Faults faults(double now_s);
   bool update(Held& held, bool present, double now_s) const;
+  /// The phase allows a person in the cell: marks the enter requested and SafeMove on; else why not.
+  bool allowEnter(std::string* why);
   /// The thresholds in force: the configured ones, raised by the fusion's d_min (S_p).
   double dMin() const;
   double dMax() const;

@@ -398,6 +398,13 @@ private:
       record({ now, "", "", who + ": start " + (ok ? "accepted" : "refused: " + why) });
       decide();
     }
+    else if (m.request == cell_msgs::SafetyRequest::ENTER)
+    {
+      std::string why;
+      const bool ok = logic_->requestEnter(now, &why);
+      record({ now, "", "", who + ": enter " + (ok ? "accepted: speed limit on" : "refused: " + why) });
+      decide();
+    }
     else
       record({ now, "", "", who + ": request " + std::to_string(m.request) + " unknown: refused" });
   }

@@ -1,9 +1,10 @@
-// safety_request: asks the safety manager for a reset or a phase on the black channel
+// safety_request: asks the safety manager for a reset, a start, a stop, an enter or a phase on the black channel
 // (safety/request_telegram), signed with the cell's key, and prints the manager's answer (its
 // event naming the request).
 //
 //   rosrun safety_manager safety_request reset [_key_file:=FILE] [--source TEXT]
 //   rosrun safety_manager safety_request start      (an operator's start at the panel)
+//   rosrun safety_manager safety_request enter      (an operator's request to enter the cabin)
 //   rosrun safety_manager safety_request phase SO|QA|AF|FP|MF
 //
 // Exit 0 when accepted, 1 when refused, 2 on a usage error or when no answer came (timeout 5 s:
@@ -40,6 +41,8 @@ int main(int argc, char** argv)
     r.request = cell_msgs::SafetyRequest::START;
   else if (args.size() == 1 && args[0] == "stop")
     r.request = cell_msgs::SafetyRequest::STOP;
+  else if (args.size() == 1 && args[0] == "enter")
+    r.request = cell_msgs::SafetyRequest::ENTER;
   else if (args.size() == 2 && args[0] == "phase")
   {
     r.request = cell_msgs::SafetyRequest::SET_PHASE;
@@ -47,7 +50,7 @@ int main(int argc, char** argv)
   }
   else
   {
-    std::fprintf(stderr, "usage: safety_request reset | start | stop | phase SO|QA|AF|FP|MF [--source TEXT]\n");
+    std::fprintf(stderr, "usage: safety_request reset | start | stop | enter | phase SO|QA|AF|FP|MF [--source TEXT]\n");
     return 2;
   }
   ros::NodeHandle nh, pnh("~");
