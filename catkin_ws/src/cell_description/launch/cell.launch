@@ -135,5 +135,6 @@
     <arg name="key_file" value="$(arg key_file)"/>
     <arg name="initial_password_file" value="$(arg data_dir)/hmi_initial_password"/>
     <arg name="uploads_dir" value="$(arg data_dir)/strategies"/>
+    <arg name="process_config" value="$(arg process_config)"/>
   </include>
 </launch>

@@ -153,13 +153,14 @@ std::string Api::strategyFile(const std::string& name) const
   return (std::filesystem::path(options_.strategies_dir) / (name + ".yaml")).string();
 }
 
-Response Api::upload(const Login& who, const UploadFile& strategy, const std::vector<UploadFile>& modules, const std::string& from)
+Response Api::upload(const Login& who, const UploadFile& strategy, const std::vector<UploadFile>& modules, const std::string& from,
+                     const std::string& as)
 {
   if (!options_.uploads)
     return errorResponse(404, "this HMI takes no uploads (no uploads folder configured)");
   try
   {
-    const UploadResult r = options_.uploads->store(strategy, modules);
+    const UploadResult r = options_.uploads->store(strategy, modules, as);
     audit(who.user, "strategy stored", "uploaded/" + r.name + " from " + from + ": " + r.summary);
     return jsonResponse(200, { { "name", "uploaded/" + r.name }, { "summary", r.summary }, { "warnings", r.warnings } });
   }
@@ -284,6 +285,9 @@ Response Api::route(const Request& request)
   }
   if (path == "/api/strategies/upload" && post)
   {
+    // A strategy sets every parameter's value, limits and whether an operator may edit it.
+    if (!supervisor)
+      return errorResponse(403, "only a supervisor uploads strategies (they set the parameters an operator may not)");
     auto file = [](const json& j) -> std::optional<UploadFile> {
       if (!j.is_object() || !j.contains("name") || !j["name"].is_string() || !j.contains("text") || !j["text"].is_string())
         return std::nullopt;
@@ -318,7 +322,10 @@ Response Api::route(const Request& request)
     std::vector<UploadFile> modules;
     for (const auto& m : record->modules)
       modules.push_back({ m.file_name, m.text });
-    return upload(*who, { record->name + ".yaml", record->yaml }, modules, "the database's strategy " + std::to_string(record->id));
+    // Stored under a name of its own ("<name>.r<id>"): a strategy the cell ran once, run again as
+    // it was, never replacing an upload (an operator may do this; an upload is a supervisor's).
+    return upload(*who, { record->name + ".yaml", record->yaml }, modules, "the database's strategy " + std::to_string(record->id),
+                  record->name + ".r" + std::to_string(record->id));
   }
   if (path == "/api/session/load" && post)
     return sessionCommand(*who, "load", body);
@@ -536,17 +543,17 @@ std::optional<json> zoneVerdictsJson(const cell_process::StoredQaMeasurement& m,
   const auto part = thresholds->parts.find(d.part.name);
   if (part == thresholds->parts.end())
     return std::nullopt;
-  cell_process::PartThresholds bands = part->second;
-  std::string judged_at = "the zones' own targets";
-  for (const auto& s : d.steps)
-    if (s.run.id == m.step_run_id)
-      if (const auto t = s.run.parameters.find("target_sa_um"); t != s.run.parameters.end())
-      {
-        bands = cell_process::withTarget(part->second, t->second);
-        judged_at = "the step's target " + cell_process::formatValue(t->second) + " um";
-      }
   try
   {
+    cell_process::PartThresholds bands = part->second;
+    std::string judged_at = "the zones' own targets";
+    for (const auto& s : d.steps)
+      if (s.run.id == m.step_run_id)
+        if (const auto t = s.run.parameters.find("target_sa_um"); t != s.run.parameters.end())
+        {
+          bands = cell_process::withTarget(part->second, t->second);  // throws for a target out of range
+          judged_at = "the step's target " + cell_process::formatValue(t->second) + " um";
+        }
     const std::vector<cell_process::ZoneVerdict> zones = cell_process::judgeMeasurement(m.measurement, bands);
     json out = json::array();
     for (const auto& z : zones)

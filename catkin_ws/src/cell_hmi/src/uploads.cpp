@@ -1,6 +1,11 @@
 #include "cell_hmi/uploads.h"
 
+#include <fcntl.h>
+#include <stdio.h>
+
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -13,6 +18,18 @@ namespace fs = std::filesystem;
 
 namespace cell_hmi
 {
+
+namespace
+{
+
+bool rapidFileName(const std::string& name)
+{
+  std::string ext = fs::path(name).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return ext == ".mod" || ext == ".modx" || ext == ".sys";
+}
+
+}  // namespace
 
 bool safeFileName(const std::string& name)
 {
@@ -31,10 +48,17 @@ StrategyUploads::StrategyUploads(std::string dir, cell_process::Catalogue catalo
   fs::create_directories(dir_, ec);
   if (ec || !fs::is_directory(dir_))
     throw std::runtime_error("the uploads folder '" + dir_ + "' cannot be made: " + ec.message());
+  for (const auto& e : fs::directory_iterator(dir_, ec))
+  {
+    const std::string name = e.path().filename().string();
+    if (name.rfind(".upload-", 0) == 0 || name.rfind(".old-", 0) == 0)
+      fs::remove_all(e.path(), ec);
+  }
 }
 
-UploadResult StrategyUploads::store(const UploadFile& strategy, const std::vector<UploadFile>& modules)
+UploadResult StrategyUploads::store(const UploadFile& strategy, const std::vector<UploadFile>& modules, const std::string& as)
 {
+  std::lock_guard<std::mutex> lock(mutex_);
   // Sizes and names first: nothing is parsed that is too large.
   if (strategy.text.empty())
     throw UploadError("no strategy file");
@@ -49,6 +73,8 @@ UploadResult StrategyUploads::store(const UploadFile& strategy, const std::vecto
   {
     if (!safeFileName(m.name))
       throw UploadError("module file name '" + m.name.substr(0, 80) + "': use 1-64 letters, digits, '_', '-' or '.'");
+    if (!rapidFileName(m.name))
+      throw UploadError("module file " + m.name + ": a RAPID module's file ends in .mod, .modx or .sys");
     if (m.text.size() > limits_.max_module_bytes)
       throw UploadError("module " + m.name + " is larger than " + std::to_string(limits_.max_module_bytes) + " bytes");
     if (!texts.emplace(m.name, m.text).second)
@@ -78,7 +104,13 @@ UploadResult StrategyUploads::store(const UploadFile& strategy, const std::vecto
   }
 
   UploadResult result;
-  result.name = package.strategy.name;
+  result.name = as.empty() ? package.strategy.name : as;
+  if (!safeFileName(result.name))
+    throw UploadError("'" + result.name.substr(0, 80) + "' cannot name a folder");
+  const std::vector<std::string> stored = names();
+  if (std::find(stored.begin(), stored.end(), result.name) == stored.end() && stored.size() >= limits_.max_stored)
+    throw UploadError(std::to_string(stored.size()) + " strategies are stored already (at most " +
+                      std::to_string(limits_.max_stored) + "): store this one under the name of an earlier one");
   result.summary = std::to_string(package.strategy.steps.size()) + " steps; modules:";
   for (const auto& entry : package.strategy.modules)
   {
@@ -94,9 +126,7 @@ UploadResult StrategyUploads::store(const UploadFile& strategy, const std::vecto
   // Written into a fresh folder, then renamed into place: a half-written upload is never seen.
   const fs::path tmp = fs::path(dir_) / (".upload-" + randomToken(8));
   const fs::path target = fs::path(dir_) / result.name;
-  const fs::path old = fs::path(dir_) / (".old-" + randomToken(8));
   std::error_code ec;
-  bool moved_old = false;
   try
   {
     fs::create_directory(tmp);
@@ -112,20 +142,19 @@ UploadResult StrategyUploads::store(const UploadFile& strategy, const std::vecto
       write(entry, texts.at(entry));
     if (fs::exists(target))
     {
-      fs::rename(target, old);
-      moved_old = true;
+      // Swapped in one step: the strategy is never absent, and tmp then holds the earlier one.
+      if (::renameat2(AT_FDCWD, tmp.c_str(), AT_FDCWD, target.c_str(), RENAME_EXCHANGE) != 0)
+        throw std::runtime_error(std::string("cannot replace ") + result.name + ": " + std::strerror(errno));
     }
-    fs::rename(tmp, target);
+    else
+      fs::rename(tmp, target);
   }
   catch (const std::exception& e)
   {
     fs::remove_all(tmp, ec);
-    if (moved_old)
-      fs::rename(old, target, ec);
     throw UploadError(std::string("the upload could not be stored: ") + e.what());
   }
-  if (moved_old)
-    fs::remove_all(old, ec);
+  fs::remove_all(tmp, ec);  // the earlier one, if any
   return result;
 }
 

@@ -488,6 +488,7 @@ TEST(SafetyAnswers, AreMatchedToTheirRequestAndSender)
 TEST_F(ApiTest, AnUploadedStrategyIsCheckedStoredAndLoadedAndABadOneStoresNothing)
 {
   const Who anna = login("anna", "operator-pass-1");
+  const Who sam = login("sam", "super-pass-123");
   const std::filesystem::path uploads = dir_ / "uploads";
   auto stored = [&] {
     std::vector<std::string> names;
@@ -511,6 +512,7 @@ TEST_F(ApiTest, AnUploadedStrategyIsCheckedStoredAndLoadedAndABadOneStoresNothin
     { with([](json& j) { j["modules"][1]["text"] = "MODULE af_pass\n  PROC af_pass(\nENDMODULE\n"; }), "af_pass.mod:" },
     { with([](json& j) { j["modules"].erase(1); }), "module file 'af_pass.mod' is missing" },
     { with([](json& j) { j["modules"][1]["name"] = "../af_pass.mod"; }), "module file name '../af_pass.mod'" },
+    { with([](json& j) { j["modules"][1]["name"] = "mould_insert_A_standard.yaml"; }), "ends in .mod, .modx or .sys" },
     { with([](json& j) { j["modules"][1]["text"] = std::string(1024 * 1024 + 1, ' '); }), "larger than 1048576 bytes" },
     { with([](json& j) {
         std::string y = j["strategy"]["text"];
@@ -524,7 +526,7 @@ TEST_F(ApiTest, AnUploadedStrategyIsCheckedStoredAndLoadedAndABadOneStoresNothin
   };
   for (const auto& b : bad)
   {
-    const Response r = post(anna, "/api/strategies/upload", b.body);
+    const Response r = post(sam, "/api/strategies/upload", b.body);
     EXPECT_EQ(r.status, 400) << b.why;
     EXPECT_NE(error(r).find(b.why), std::string::npos) << error(r);
     EXPECT_TRUE(stored().empty()) << b.why;
@@ -538,24 +540,27 @@ TEST_F(ApiTest, AnUploadedStrategyIsCheckedStoredAndLoadedAndABadOneStoresNothin
     y.replace(at, feed.size(), "feed_mm_s:         {value: 900,");
     json j = good;
     j["strategy"]["text"] = y;
-    const Response r = post(anna, "/api/strategies/upload", j);
+    const Response r = post(sam, "/api/strategies/upload", j);
     EXPECT_EQ(r.status, 400);
     EXPECT_NE(error(r).find("feed_mm_s"), std::string::npos) << error(r);
     EXPECT_TRUE(stored().empty());
   }
   // Over the upload size: 413 before anything is parsed.
-  EXPECT_EQ(status(call("POST", "/api/strategies/upload", std::string(4 * 1024 * 1024 + 1, ' '), anna.cookie, anna.csrf)), 413);
+  EXPECT_EQ(status(call("POST", "/api/strategies/upload", std::string(4 * 1024 * 1024 + 1, ' '), sam.cookie, sam.csrf)), 413);
   // Without the CSRF token: 403.
-  EXPECT_EQ(status(call("POST", "/api/strategies/upload", good.dump(), anna.cookie)), 403);
+  EXPECT_EQ(status(call("POST", "/api/strategies/upload", good.dump(), sam.cookie)), 403);
   EXPECT_TRUE(stored().empty());
   EXPECT_TRUE(cell_.commands.empty());
   int refused = 0;
   for (const auto& a : db_->audit())
-    refused += a.user == "anna" && a.action == "strategy refused";
-  EXPECT_EQ(refused, 7) << "each package refused (the 6 above with a package, the feed) is audited; a malformed body is not";
+    refused += a.user == "sam" && a.action == "strategy refused";
+  EXPECT_EQ(refused, 8) << "each package refused (the 7 above with a package, the feed) is audited; a malformed body is not";
+  // An operator uploads nothing: a strategy sets what an operator may not edit.
+  EXPECT_EQ(status(post(anna, "/api/strategies/upload", good)), 403);
+  EXPECT_TRUE(stored().empty());
 
   // The good one: stored, listed, loadable as the executor loads it, and loaded.
-  const Response r = post(anna, "/api/strategies/upload", good);
+  const Response r = post(sam, "/api/strategies/upload", good);
   ASSERT_EQ(r.status, 200) << r.body;
   const json answer = json::parse(r.body);
   EXPECT_EQ(answer["name"], "uploaded/mould_insert_A_standard");
@@ -576,8 +581,16 @@ TEST_F(ApiTest, AnUploadedStrategyIsCheckedStoredAndLoadedAndABadOneStoresNothin
   EXPECT_EQ(status(post(anna, "/api/session/load", { { "strategy", "uploaded/../../secret" } })), 400);
   // A bad upload of the same name leaves the stored one as it was.
   const std::string before = read(file);
-  EXPECT_EQ(status(post(anna, "/api/strategies/upload", bad[0].body)), 400);
+  EXPECT_EQ(status(post(sam, "/api/strategies/upload", bad[0].body)), 400);
   EXPECT_EQ(read(file), before);
+  EXPECT_EQ(stored(), (std::vector<std::string>{ "mould_insert_A_standard" }));
+  // A good one of the same name replaces it (swapped in one step), leaving nothing else behind.
+  json changed = good;
+  std::string y = changed["strategy"]["text"];
+  y.replace(y.find("description: "), 13, "description: second version, ");
+  changed["strategy"]["text"] = y;
+  ASSERT_EQ(status(post(sam, "/api/strategies/upload", changed)), 200);
+  EXPECT_NE(read(file).find("second version"), std::string::npos);
   EXPECT_EQ(stored(), (std::vector<std::string>{ "mould_insert_A_standard" }));
 }
 
@@ -594,9 +607,12 @@ TEST_F(ApiTest, AStrategyTheDatabaseRecordedCanBeRunAgain)
   ASSERT_EQ(list["recorded"].size(), 1u);
   EXPECT_EQ(list["recorded"][0]["id"], id);
   EXPECT_EQ(list["recorded"][0]["modules"], 4);
+  // An operator may run again what the cell ran: under a name of its own, replacing no upload.
   const Response r = post(anna, "/api/strategies/from_database", { { "id", id } });
   ASSERT_EQ(r.status, 200) << r.body;
-  EXPECT_EQ(json::parse(r.body)["name"], "uploaded/mould_insert_A_standard");
+  EXPECT_EQ(json::parse(r.body)["name"], "uploaded/mould_insert_A_standard.r" + std::to_string(id));
+  EXPECT_TRUE(std::filesystem::is_regular_file(dir_ / "uploads" / ("mould_insert_A_standard.r" + std::to_string(id)) /
+                                               ("mould_insert_A_standard.r" + std::to_string(id) + ".yaml")));
   EXPECT_EQ(status(post(anna, "/api/strategies/from_database", { { "id", id + 1 } })), 404);
   EXPECT_EQ(status(post(anna, "/api/strategies/from_database", { { "id", "one" } })), 400);
 }

@@ -271,7 +271,9 @@ $('load').addEventListener('click', async () => {
   const body = { strategy: $('strategy').value, modality: $('modality').value };
   if (body.modality === 'single')
     body.steps = $('single-steps').value.split(',').map((x) => x.trim()).filter((x) => x !== '').map(Number);
-  answer('session-answer', await api('POST', 'session/load', body), 'loaded');
+  const loaded = await api('POST', 'session/load', body);
+  answer('session-answer', loaded, 'loaded');
+  if (loaded.ok) loadStrategies(body.strategy);  // the database has recorded it: offered as recorded too
 });
 for (const b of document.querySelectorAll('button[data-command]'))
   b.addEventListener('click', async () => {
@@ -337,8 +339,9 @@ async function loadSessions() {
   }));
 }
 async function loadSummary(id) {
+  hmi.summaryId = id;
   const r = await api('GET', 'sessions/' + id);
-  if (!r.ok) return;
+  if (!r.ok || hmi.summaryId !== id) return;
   const s = r.data;
   $('summary').hidden = false;
   $('summary-id').textContent = s.id; $('summary-part').textContent = s.part.name + ', ' + s.part.material;
@@ -367,7 +370,9 @@ async function loadSummary(id) {
   $('summary-qa-compare').replaceChildren(none, ...s.qa.map((m, i) => { const o = el('option', label(m)); o.value = i; return o; }));
   $('summary-qa-compare').value = s.qa.length > 1 ? '0' : '';
   hmi.qaView = { s, region: null, anchor: null };
-  $('summary-qa-select').onchange = $('summary-qa-compare').onchange = drawSummaryQa;
+  // Another measurement may have another grid: the zoom starts again from the whole area.
+  $('summary-qa-select').onchange = () => { hmi.qaView.region = null; hmi.qaView.anchor = null; drawSummaryQa(); };
+  $('summary-qa-compare').onchange = drawSummaryQa;
   $('qa-whole').onclick = () => { hmi.qaView.region = null; hmi.qaView.anchor = null; drawSummaryQa(); };
   drawSummaryQa();
   loadSuggestion(s.id);
@@ -398,6 +403,7 @@ function drawSummaryQa() {
   else if (v.region) {
     const g = v.region, half = m.patch_size_m / 2;
     const inside = m.patches.filter((p) => p.row >= g.r0 && p.row <= g.r1 && p.col >= g.c0 && p.col <= g.c1);
+    if (!inside.length) { v.region = null; return drawSummaryQa(); }
     const xs = inside.map((p) => p.x_m), ys = inside.map((p) => p.y_m);
     $('qa-region').textContent = 'zoomed: rows ' + g.r0 + '–' + g.r1 + ', cols ' + g.c0 + '–' + g.c1 + ' of ' + m.rows + ' × ' + m.cols +
       ' (x ' + fmt(Math.min(...xs) - half, 3) + '–' + fmt(Math.max(...xs) + half, 3) + ' m, y ' + fmt(Math.min(...ys) - half, 3) + '–' +
@@ -418,7 +424,8 @@ function drawSummaryQa() {
     tr.appendChild(el('td', z.verdict, 'verdict'));
     if (before && before !== m) {
       const b = zoneOf(before, z.zone);
-      const change = b && b.mean_sa_um > 0 ? ' (' + fmt(100 * (z.mean_sa_um - b.mean_sa_um) / b.mean_sa_um, 0) + ' %)' : '';
+      const change = b && b.mean_sa_um > 0 && typeof z.mean_sa_um === 'number'
+        ? ' (' + fmt(100 * (z.mean_sa_um - b.mean_sa_um) / b.mean_sa_um, 0) + ' %)' : '';
       tr.appendChild(el('td', (b ? fmt(b.mean_sa_um, 3) : '-') + ' → ' + fmt(z.mean_sa_um, 3) + change));
     }
     return tr;
@@ -427,6 +434,7 @@ function drawSummaryQa() {
 
 async function loadSuggestion(id) {
   const r = await api('GET', 'sessions/' + id + '/suggestion');
+  if (hmi.summaryId !== id) return;  // an answer for a session no longer shown
   $('suggestion-rows').replaceChildren(); $('evidence-rows').replaceChildren();
   if (!r.ok) { $('suggestion-query').textContent = r.data.error || ('no suggestion (' + r.status + ')'); return; }
   const q = r.data.query;

@@ -607,9 +607,12 @@ Strategy parseStrategy(const std::string& yaml, const std::string& origin, const
   return s;
 }
 
-Strategy loadStrategy(const std::string& path, const Catalogue& catalogue)
+Strategy loadStrategy(const std::string& path, const Catalogue& catalogue, std::string* text)
 {
-  Strategy s = parseStrategy(readFile(path, "strategy"), path, catalogue);
+  const std::string yaml = readFile(path, "strategy");
+  Strategy s = parseStrategy(yaml, path, catalogue);
+  if (text)
+    *text = yaml;
   const auto slash = path.find_last_of('/');
   s.directory = slash == std::string::npos ? "." : (slash == 0 ? "/" : path.substr(0, slash));
   return s;

@@ -51,8 +51,14 @@ StrategyPackage checkStrategyPackage(Strategy strategy, const std::map<std::stri
     const auto m = package.modules.find(lower(module));
     if (m == package.modules.end())
       throw std::runtime_error("strategy '" + origin + "': " + where + ": module '" + module + "' is not among the strategy's modules");
-    if (!m->second.findProcedure(procedure))
-      throw std::runtime_error("strategy '" + origin + "': " + where + ": module '" + module + "' has no PROC '" + procedure + "'");
+    try
+    {
+      m->second.procedure(procedure);  // its message names the PROCs the module has
+    }
+    catch (const std::out_of_range& e)
+    {
+      throw std::runtime_error("strategy '" + origin + "': " + where + ": " + e.what());
+    }
   };
   for (const auto& s : strategy.steps)
     if (s.robot())
@@ -85,7 +91,7 @@ std::string withModulesBeside(const std::string& yaml, const std::string& origin
       if (!modules[i].IsScalar())
         continue;  // parseStrategy names it
       const std::string entry = modules[i].Scalar();
-      const std::string file = entry.substr(entry.find_last_of('/') + 1);
+      const std::string file = entry.substr(entry.find_last_of("/\\") + 1);  // as Strategy::moduleName cuts
       if (!seen.insert(file).second)
         throw StrategyError(origin + ": modules[" + std::to_string(i) + "]: a second module file named '" + file + "'");
       modules[i] = file;

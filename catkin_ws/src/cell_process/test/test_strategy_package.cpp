@@ -93,8 +93,8 @@ TEST(StrategyPackage, EachWrongPackageIsRefusedNamingWhatIsWrong)
   {
     auto texts = p.texts;
     texts[af] = "MODULE af_pass\n  PROC other()\n  ENDPROC\nENDMODULE\n";
-    EXPECT_EQ(refusal(p.strategy, texts),
-              "strategy 'mould_insert_A_standard': step af_1: module 'af_pass' has no PROC 'af_pass'");
+    EXPECT_EQ(refusal(p.strategy, texts), "strategy 'mould_insert_A_standard': step af_1: no PROC 'af_pass' in module 'af_pass' (" +
+                                               af + "); it has: other");
   }
   {
     auto texts = p.texts;
@@ -111,7 +111,8 @@ TEST(StrategyPackage, EachWrongPackageIsRefusedNamingWhatIsWrong)
   {
     Strategy s = p.strategy;
     s.home_procedure = "park";
-    EXPECT_EQ(refusal(s, p.texts), "strategy 'mould_insert_A_standard': home: module 'home' has no PROC 'park'");
+    EXPECT_EQ(refusal(s, p.texts),
+              "strategy 'mould_insert_A_standard': home: no PROC 'park' in module 'home_pos' (../modules/shipped/home.mod); it has: home");
   }
   {
     Strategy s = p.strategy;
@@ -148,6 +149,8 @@ TEST(StrategyPackage, ModulesBesideTheStrategyKeepItsMeaning)
     EXPECT_EQ(moved.steps[i].values(), original.steps[i].values()) << moved.steps[i].id;
   }
   EXPECT_THROW(withModulesBeside("modules: [a/x.mod, b/x.mod]\n", "two"), StrategyError);
+  EXPECT_NE(withModulesBeside("modules: ['cam\\\\af.mod']\n", "windows").find("af.mod"), std::string::npos);
+  EXPECT_EQ(withModulesBeside("modules: ['cam\\\\af.mod']\n", "windows").find("cam"), std::string::npos) << "a Windows folder is cut too";
   EXPECT_THROW(withModulesBeside("[1, 2]\n", "list"), StrategyError);
   EXPECT_THROW(withModulesBeside("a: [\n", "broken"), StrategyError);
 }

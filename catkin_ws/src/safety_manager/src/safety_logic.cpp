@@ -208,6 +208,8 @@ void SafetyLogic::setPhase(Phase phase, double now_s)
   if (phase != phase_)
     events_.push_back({ now_s, std::string("phase ") + phaseName(phase_), std::string("phase ") + phaseName(phase), "phase set" });
   phase_ = phase;
+  if (!isCollaborative(phase_))
+    enter_requested_ = false;  // a request to enter lapses when the phase allows nobody in
 }
 
 bool SafetyLogic::requestPhase(Phase phase, double now_s, std::string* why)

@@ -1139,6 +1139,10 @@ TEST(Restart, AnOperatorsRequestToEnterNeedsNoGestureAndNeverInAnAutomaticPhase)
   events = c.logic.takeEvents();
   ASSERT_EQ(events.size(), 1u);
   EXPECT_EQ(events[0].cause, "enter requested: speed limit on");
+  // It lapses when the phase allows nobody in.
+  c.logic.setPhase(Phase::AF, c.t);
+  EXPECT_FALSE(c.logic.enterRequested());
+  c.logic.setPhase(Phase::MF, c.t);
   // It lifts no stop: a latched emergency stop stays latched.
   c.estop = true;
   EXPECT_EQ(c.run(0.3).state, "EMERGENCY_STOP");

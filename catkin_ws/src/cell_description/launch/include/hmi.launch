@@ -9,6 +9,7 @@
   <arg name="key_file" default="$(optenv CELL_KEY_FILE)" doc="the cell's safety key (its telegrams to the safety manager)"/>
   <arg name="initial_password_file" default="$(eval optenv('CELL_DATA_DIR', env('HOME') + '/.local/share/cell') + '/hmi_initial_password')" doc="when the database has no user: a 'supervisor' is made and its password written here (only this user can read it)"/>
   <arg name="uploads_dir" default="$(eval optenv('CELL_DATA_DIR', env('HOME') + '/.local/share/cell') + '/strategies')" doc="where uploaded strategies are stored, each in a folder of its name with its RAPID modules"/>
+  <arg name="process_config" default="$(find cell_description)/config/process" doc="the catalogue and thresholds the session executor uses (an upload is checked against them)"/>
   <!-- Niced: the HMI gives way to the safety chain and the sensors on a shared computer. -->
   <node pkg="cell_hmi" type="cell_hmi" name="cell_hmi" output="screen" required="false" launch-prefix="nice -n 10">
     <param name="address" value="$(arg address)"/>
@@ -21,7 +22,7 @@
     <!-- Uploaded strategies (and those taken from the database) are checked as the session
          executor loads them, then stored here. -->
     <param name="uploads_dir" value="$(arg uploads_dir)"/>
-    <param name="catalogue_file" value="$(find cell_description)/config/process/parameters.yaml"/>
-    <param name="thresholds_file" value="$(find cell_description)/config/process/thresholds.yaml"/>
+    <param name="catalogue_file" value="$(arg process_config)/parameters.yaml"/>
+    <param name="thresholds_file" value="$(arg process_config)/thresholds.yaml"/>
   </node>
 </launch>

@@ -13,10 +13,11 @@
 //   GET  strategies                      -> {strategies: [name...], uploads, recorded: [...]}: the
 //                                           shipped files, then "uploaded/<name>" (uploads.h);
 //                                           recorded: the database's strategies {id, name, ...}
-//   POST strategies/upload {strategy: {name, text}, modules: [{name, text}...]}
+//   POST strategies/upload {strategy: {name, text}, modules: [{name, text}...]}   (supervisor)
 //                                        -> {name: "uploaded/<name>", summary, warnings}; 400 with
 //                                           why and nothing stored when a check fails
-//   POST strategies/from_database {id}   -> the same, for a strategy the database recorded
+//   POST strategies/from_database {id}   -> the same, for a strategy the database recorded, stored
+//                                           as "uploaded/<name>.r<id>"
 //   POST session/load {strategy, modality, steps?}
 //   POST session/{start,pause,resume,intervene,confirm,abort}
 //   POST session/parameter {step, name, value}  (within the step's limits; a fixed one: supervisor)
@@ -137,7 +138,8 @@ private:
   Response sessionCommand(const Login& who, const std::string& command, const nlohmann::json& body);
   Response setParameter(const Login& who, const nlohmann::json& body);
   Response sessionSummary(std::int64_t id, bool report);  ///< JSON, or the report page
-  Response upload(const Login& who, const UploadFile& strategy, const std::vector<UploadFile>& modules, const std::string& from);
+  Response upload(const Login& who, const UploadFile& strategy, const std::vector<UploadFile>& modules, const std::string& from,
+                  const std::string& as = "");
   Response sessionCsv(std::int64_t id);
   Response sessionSuggestion(std::int64_t id);
   Response sessionX3p(std::int64_t id);

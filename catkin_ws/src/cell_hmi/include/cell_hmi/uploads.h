@@ -6,6 +6,7 @@
 #pragma once
 
 #include <memory>
+#include <mutex>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -28,6 +29,7 @@ struct UploadLimits
   std::size_t max_strategy_bytes = 64 * 1024;
   std::size_t max_module_bytes = 1024 * 1024;  ///< each module; parsed within this (rapid::ImportLimits)
   std::size_t max_modules = 16;
+  std::size_t max_stored = 100;  ///< strategies in the folder (a new name beyond: refused)
 };
 
 struct UploadFile
@@ -46,15 +48,19 @@ struct UploadResult
 class StrategyUploads
 {
 public:
-  /// dir is made when missing. Throws std::runtime_error when it cannot be.
+  /// dir is made when missing; what an interrupted store left in it (.upload-*, .old-*) is
+  /// removed. Throws std::runtime_error when it cannot be made.
   StrategyUploads(std::string dir, cell_process::Catalogue catalogue, cell_process::Thresholds thresholds,
                   UploadLimits limits = {});
 
   /// Checks and stores. The strategy's modules are matched to the files by file name (its
-  /// entries may have folders: they are cut to the file name, see withModulesBeside). Throws
-  /// UploadError naming the problem: sizes, file names, the strategy against the catalogue, each
-  /// module's parse, the steps' procedures, the part's thresholds; or a failed write.
-  UploadResult store(const UploadFile& strategy, const std::vector<UploadFile>& modules);
+  /// entries may have folders: they are cut to the file name, see withModulesBeside); a module's
+  /// file name ends in .mod, .modx or .sys. Stored under the strategy's name, or `as` when given
+  /// (a strategy from the database: "<name>.r<id>"). Throws UploadError naming the problem:
+  /// sizes, file names, the strategy against the catalogue, each module's parse, the steps'
+  /// procedures, the part's thresholds, too many stored; or a failed write. One store at a time;
+  /// a replaced folder is swapped in one step (renameat2 RENAME_EXCHANGE).
+  UploadResult store(const UploadFile& strategy, const std::vector<UploadFile>& modules, const std::string& as = "");
 
   /// The stored strategies' names, sorted.
   std::vector<std::string> names() const;
@@ -64,6 +70,7 @@ public:
 
 private:
   std::string dir_;
+  std::mutex mutex_;
   cell_process::Catalogue catalogue_;
   cell_process::Thresholds thresholds_;
   UploadLimits limits_;

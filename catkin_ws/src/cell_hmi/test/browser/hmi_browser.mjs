@@ -98,6 +98,26 @@ try {
   await page.fill('#login-password', supervisorPassword);
   await page.click('#login-button');
   await waitText('#user-role', /supervisor/, 10000, 'the supervisor is logged in');
+  // The supervisor uploads the shipped strategy with its modules, as CAM hands them over: first
+  // with a broken module (refused, saying where, nothing stored), then as it is (stored, offered).
+  const processDir = path.join(path.dirname(new URL(import.meta.url).pathname), '../../../cell_process');
+  const strategyFile = path.join(processDir, 'strategies/mould_insert_A.yaml');
+  const moduleFiles = ['qa_scan.mod', 'af_pass.mod', 'fp_pass.mod', 'home.mod'].map((m) => path.join(processDir, 'modules/shipped', m));
+  const before = await page.locator('#strategy option').allTextContents();
+  await page.click('#upload-panel summary');
+  await page.setInputFiles('#upload-strategy', strategyFile);
+  await page.setInputFiles('#upload-modules', moduleFiles.map((f) => ({
+    name: path.basename(f), mimeType: 'text/plain',
+    buffer: path.basename(f) === 'af_pass.mod' ? Buffer.from('MODULE af_pass\n  PROC af_pass(\nENDMODULE\n') : fs.readFileSync(f) })));
+  await page.click('#upload-form button[type="submit"]');
+  await waitText('#upload-answer', /^refused, nothing stored: .*af_pass\.mod:\d+:\d+/, 20000, 'a malformed module is refused, naming its line');
+  check(JSON.stringify(await page.locator('#strategy option').allTextContents()) === JSON.stringify(before), 'and nothing was stored');
+  await page.setInputFiles('#upload-modules', moduleFiles);
+  await page.click('#upload-form button[type="submit"]');
+  await waitText('#upload-answer', /^stored as uploaded\/mould_insert_A_standard: 5 steps/, 20000, 'the strategy and its modules are stored');
+  await page.waitForFunction(() => document.querySelector('#strategy').value === 'uploaded/mould_insert_A_standard', null, { timeout: 10000 });
+  log('ok: and offered');
+
   await page.click('button[data-view="users"]');
   await page.fill('#new-user', 'anna');
   await page.selectOption('#new-role', 'operator');
@@ -118,27 +138,9 @@ try {
   await waitText('#doors', /closed/, 30000, 'the doors shown');
   await waitText('#distance-cameras', /kinect_inner_left/, 30000, 'the distance per camera shown');
 
-  // Upload the shipped strategy with its modules, as CAM hands them over: first with a broken
-  // module (refused, saying where, nothing stored), then as it is (stored, chosen, loaded).
-  const processDir = path.join(path.dirname(new URL(import.meta.url).pathname), '../../../cell_process');
-  const strategyFile = path.join(processDir, 'strategies/mould_insert_A.yaml');
-  const moduleFiles = ['qa_scan.mod', 'af_pass.mod', 'fp_pass.mod', 'home.mod'].map((m) => path.join(processDir, 'modules/shipped', m));
-  const before = await page.locator('#strategy option').allTextContents();
-  await page.click('#upload-panel summary');
-  await page.setInputFiles('#upload-strategy', strategyFile);
-  await page.setInputFiles('#upload-modules', moduleFiles.map((f) => ({
-    name: path.basename(f), mimeType: 'text/plain',
-    buffer: path.basename(f) === 'af_pass.mod' ? Buffer.from('MODULE af_pass\n  PROC af_pass(\nENDMODULE\n') : fs.readFileSync(f) })));
-  await page.click('#upload-form button[type="submit"]');
-  await waitText('#upload-answer', /^refused, nothing stored: .*af_pass\.mod:\d+:\d+/, 20000, 'a malformed module is refused, naming its line');
-  check(JSON.stringify(await page.locator('#strategy option').allTextContents()) === JSON.stringify(before), 'and nothing was stored');
-  await page.setInputFiles('#upload-modules', moduleFiles);
-  await page.click('#upload-form button[type="submit"]');
-  await waitText('#upload-answer', /^stored as uploaded\/mould_insert_A_standard: 5 steps/, 20000, 'the strategy and its modules are stored');
-  await page.waitForFunction(() => document.querySelector('#strategy').value === 'uploaded/mould_insert_A_standard', null, { timeout: 10000 });
-  log('ok: and chosen');
-
-  // Load and start it, in cascade.
+  // The operator uploads nothing, but runs the uploaded strategy: load and start it, in cascade.
+  check(await page.locator('#upload-form').isHidden(), 'no upload for an operator');
+  await page.selectOption('#strategy', 'uploaded/mould_insert_A_standard');
   await page.click('#load');
   await waitText('#session-state', /loaded/, 30000, 'the strategy is loaded');
   const steps = await page.locator('#step-rows tr').count();

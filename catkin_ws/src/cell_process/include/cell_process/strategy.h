@@ -136,7 +136,8 @@ struct Strategy
 /// Parses and checks a strategy (YAML text) against the catalogue. Throws StrategyError.
 Strategy parseStrategy(const std::string& yaml, const std::string& origin, const Catalogue& catalogue);
 /// Reads a strategy file (origin = path; Strategy::directory = its folder). Throws StrategyError.
-Strategy loadStrategy(const std::string& path, const Catalogue& catalogue);
+/// With text, the file's text as read and checked (to record exactly that).
+Strategy loadStrategy(const std::string& path, const Catalogue& catalogue, std::string* text = nullptr);
 
 /// "600" or "0.05": the shortest exact-enough text of a value, as the messages write it.
 std::string formatValue(double value);

@@ -917,7 +917,9 @@ private:
     }
     try
     {
-      Strategy loaded = loadStrategy(file, catalogue_);
+      // Read once: what is checked is what the database records (an upload may replace the file).
+      std::string yaml_text;
+      Strategy loaded = loadStrategy(file, catalogue_, &yaml_text);
       std::map<std::string, std::string> texts;  // each module entry as written -> its text
       const std::vector<std::string> paths = loaded.modulePaths();
       for (std::size_t i = 0; i < paths.size(); ++i)
@@ -932,7 +934,7 @@ private:
       // The database: the part, the strategy with its modules, the session (or the one resumed).
       StrategyRecord record;
       record.name = strategy.name;
-      record.yaml = readFile(file);
+      record.yaml = yaml_text;
       for (std::size_t i = 0; i < paths.size(); ++i)
         record.modules.push_back({ paths[i].substr(paths[i].find_last_of('/') + 1), texts[strategy.modules[i]], "" });
       std::int64_t part_id = 0, strategy_id = 0, session_id = resume_id;

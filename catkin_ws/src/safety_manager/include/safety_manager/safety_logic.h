@@ -202,7 +202,8 @@ public:
   /// An operator's request to enter the cabin (at the panel or the HMI: a signed request, needing
   /// no communication; the gesture's RequestEnter is the same request): refused unless the phase
   /// allows a person in the cell; switches SafeMove's speed limit on. It opens no door and lifts no
-  /// stop: the person coming in is then seen and every rule applies.
+  /// stop: the person coming in is then seen and every rule applies. The request lapses when
+  /// the phase becomes one that allows nobody in (setPhase).
   bool requestEnter(double now_s, std::string* why = nullptr);
 
   /// The speed command and the state now. Records an event when the state changes.
